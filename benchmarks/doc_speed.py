@@ -42,11 +42,11 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from doc_reference import plain_inradius, plain_region_generators  # noqa: E402
 
-from nrotor.allocation import effectiveness_from_geometry  # noqa: E402
+from nrotor.model.allocation import effectiveness_from_geometry  # noqa: E402
 from nrotor.controllability import acai, doc  # noqa: E402
 from nrotor.controllability.acai import _facets_cached  # noqa: E402
 from nrotor.controllability.systems import coaxial_hexacopter_model, thrust_model_hexacopter  # noqa: E402
-from nrotor.vehicle import star_rotors  # noqa: E402
+from nrotor.model.vehicle import star_rotors  # noqa: E402
 
 
 def median_time(fn, repeat=5, min_total=0.2):

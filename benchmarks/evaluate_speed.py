@@ -10,10 +10,10 @@ of a propeller (diameter 8-18 in, pitch 3.5-6.5 in, 2 or 3 blades), a motor
 mOhm), a battery (3-6 cells, 3000-16000 mAh, 20 % reserve, 5-30 mOhm) and a
 take-off weight (8-60 N) on 4, 6 or 8 rotors.  The timed work is everything a
 sweep needs per design: seed 002 eq. (8) propeller constants, eq. (10) motor
-constant, and :func:`nrotor.performance_vec.evaluate_designs` (hover, full
+constant, and :func:`nrotor.analysis.performance_vec.evaluate_designs` (hover, full
 throttle, payload and tilt at throttle 0.8).  The median over the repeats is
 reported next to the target (100,000 designs/s on one core), with the
-per-design time of the object API (:func:`nrotor.performance.evaluate`, which
+per-design time of the object API (:func:`nrotor.analysis.performance.evaluate`, which
 also does the trim, the forward-flight sweep and the warnings) for comparison.
 Timings taken on a shared machine are indicative only.
 """
@@ -35,11 +35,11 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from nrotor.components import air_density, back_emf_constant, eq8_coefficients  # noqa: E402
-from nrotor.performance import evaluate  # noqa: E402
-from nrotor.performance_vec import evaluate_designs  # noqa: E402
-from nrotor.units import INCH, RPM  # noqa: E402
-from nrotor.vehicle import load_vehicle  # noqa: E402
+from nrotor.model.components import air_density, back_emf_constant, eq8_coefficients  # noqa: E402
+from nrotor.analysis.performance import evaluate  # noqa: E402
+from nrotor.analysis.performance_vec import evaluate_designs  # noqa: E402
+from nrotor.io.units import INCH, RPM  # noqa: E402
+from nrotor.model.vehicle import load_vehicle  # noqa: E402
 
 TARGET = 100_000.0  # designs per second, one core (issue 3)
 

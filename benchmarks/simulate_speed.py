@@ -30,8 +30,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def bench_nrotor(repeats: int, substeps: int) -> dict:
-    from nrotor.simulation import simulate
-    from nrotor.vehicle import load_vehicle
+    from nrotor.analysis.simulation import simulate
+    from nrotor.model.vehicle import load_vehicle
     v = load_vehicle(ROOT / "examples" / "mikrokopter_quad.toml")
     t0 = time.perf_counter()
     r = simulate(v, "seed-fig7", "full", substeps=substeps)

@@ -10,12 +10,12 @@ import pytest
 from scipy.optimize import minimize
 from scipy.spatial import ConvexHull
 
-from nrotor.allocation import effectiveness_from_geometry
+from nrotor.model.allocation import effectiveness_from_geometry
 from nrotor.controllability import acai, acai_details
 from nrotor.controllability.acai import attainable_facets
 from nrotor.controllability.systems import hexacopter_effectiveness
-from nrotor.errors import InputError
-from nrotor.vehicle import star_rotors
+from nrotor.io.errors import InputError
+from nrotor.model.vehicle import star_rotors
 
 
 def _bf(rotors, k_mu, efficiency=None):

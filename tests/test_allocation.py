@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from nrotor import InputError
-from nrotor.allocation import (distribute, effectiveness_matrix, general_distributor, star_distributor,
+from nrotor.model.allocation import (distribute, effectiveness_matrix, general_distributor, star_distributor,
                                wrench_matrix)
-from nrotor.vehicle import Rotor, Vehicle, star_with_centre_pair_rotors
+from nrotor.model.vehicle import Rotor, Vehicle, star_with_centre_pair_rotors
 
 K_MU = 0.015   # torque-to-thrust ratio, m
 

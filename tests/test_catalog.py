@@ -12,7 +12,7 @@ import pytest
 from nrotor.design.catalog import (SCHEMAS, battery_from_row, default_groups, esc_from_row,
                                    from_file_table, group_components, load_catalog, motor_from_row,
                                    propeller_from_row, read_catalog, save_catalog, to_file_table)
-from nrotor.errors import InputError
+from nrotor.io.errors import InputError
 
 RPM = 2 * math.pi / 60
 

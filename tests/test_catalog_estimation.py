@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from nrotor.components import back_emf_constant, dimensional_from_uiuc
+from nrotor.model.components import back_emf_constant, dimensional_from_uiuc
 from nrotor.design.estimation import (BATTERY_MASS_FRACTION, CELL_RESISTANCE_OHM_AH, ESC_VOLTAGE_DROP_V,
                                       EstimationRules, fit_linear, fit_loglog,
                                       outrunner_stator_diameter_mm)
 from nrotor.design.importers import import_fastuav_dir
-from nrotor.errors import InputError
+from nrotor.io.errors import InputError
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 RPM = 2 * math.pi / 60
@@ -94,10 +94,10 @@ def test_propeller_coefficients_match_the_component_conversion(rules):
     ct_uiuc = rules.prop_ct.predict(pitch_ratio=h / d)
     cp_uiuc = rules.prop_cp.predict(pitch_ratio=h / d)
     c_t, c_m = rules.prop_coefficients(d, h, rho=1.225)
-    ref_t, ref_m = dimensional_from_uiuc(ct_uiuc, cp_uiuc, 1.225, d)   # nrotor.components' conversion
+    ref_t, ref_m = dimensional_from_uiuc(ct_uiuc, cp_uiuc, 1.225, d)   # nrotor.model.components' conversion
     assert c_t == pytest.approx(float(ref_t), rel=1e-14) and c_m == pytest.approx(float(ref_m), rel=1e-14)
     # propeller mass rule equals the components' own estimate (fitted on the same APC data)
-    from nrotor.components import estimated_mass_kg
+    from nrotor.model.components import estimated_mass_kg
     assert float(rules.prop_mass_kg(d)) == pytest.approx(float(estimated_mass_kg(d)), rel=5e-3)
 
 

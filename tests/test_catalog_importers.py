@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nrotor.components import read_apc_per3
+from nrotor.model.components import read_apc_per3
 from nrotor.design.catalog import save_catalog, load_catalog
 from nrotor.design.importers import (fastuav_table, import_fastuav, import_fastuav_dir,
                                      parse_propeller_file_name, propellers_from_data_files)
-from nrotor.errors import InputError
+from nrotor.io.errors import InputError
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 FASTUAV = DATA / "catalogs" / "fastuav"

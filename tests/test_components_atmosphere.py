@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from nrotor.components import Atmosphere, air_density, isa_pressure_pa, isa_temperature_k
-from nrotor.errors import InputError
-from nrotor.fields import Section
+from nrotor.model.components import Atmosphere, air_density, isa_pressure_pa, isa_temperature_k
+from nrotor.io.errors import InputError
+from nrotor.io.fields import Section
 
 
 def test_isa_table_values():
@@ -71,7 +71,7 @@ def test_from_section_and_dict():
 
 
 def test_density_alias_shared_with_the_rotor_model():
-    # [environment] air_density_kg_per_m3 (read by nrotor.rotor) fixes the density here too
+    # [environment] air_density_kg_per_m3 (read by nrotor.model.rotor) fixes the density here too
     a = Atmosphere.from_section(Section({"air_density_kg_per_m3": 1.2}, "v.toml", "environment"))
     assert a.density_kg_m3 == 1.2
     with pytest.raises(InputError, match="not both"):

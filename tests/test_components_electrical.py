@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from nrotor.components import (ESC, Battery, Motor, back_emf_constant, battery_terminal_voltage,
+from nrotor.model.components import (ESC, Battery, Motor, back_emf_constant, battery_terminal_voltage,
                                endurance_s, esc_input_current, esc_throttle, ke_si_from_v_per_rpm,
                                ke_v_per_rpm_from_si, motor_current, motor_voltage, rotor_inertia)
-from nrotor.errors import InputError
-from nrotor.fields import Section
+from nrotor.io.errors import InputError
+from nrotor.io.fields import Section
 
 RPM = math.pi / 30
 

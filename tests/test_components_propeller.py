@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nrotor.components import (EQ8_DEFAULTS, BladeElementPropeller, ConstantPropeller, Propeller,
+from nrotor.model.components import (EQ8_DEFAULTS, BladeElementPropeller, ConstantPropeller, Propeller,
                                TablePropeller, blade_inertia, dimensional_from_uiuc,
                                eq8_coefficients, eq8_drag_coefficient, shi_rpm_coefficients,
                                uiuc_from_dimensional)
-from nrotor.errors import InputError
-from nrotor.fields import Section
-from nrotor.units import LBF
+from nrotor.io.errors import InputError
+from nrotor.io.fields import Section
+from nrotor.io.units import LBF
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "propellers"
 IN_LBF = 0.0254 * LBF  # N m per inch-pound-force

@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nrotor.components import (parse_apc_per3, parse_uiuc_static, read_apc_per3,
+from nrotor.model.components import (parse_apc_per3, parse_uiuc_static, read_apc_per3,
                                read_propeller_table, read_uiuc_static, size_from_name)
-from nrotor.errors import InputError
+from nrotor.io.errors import InputError
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "propellers"
 

@@ -5,7 +5,7 @@ import pytest
 
 from nrotor import InputError
 from nrotor.control.cascade import LOOPS, CascadeConfig, CascadeController, LoopGains, cascade_step
-from nrotor.fields import Section
+from nrotor.io.fields import Section
 
 
 def test_table2_preset_is_printed_table():

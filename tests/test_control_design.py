@@ -10,9 +10,9 @@ from nrotor import InputError
 from nrotor.control.cascade import CascadeConfig
 from nrotor.control.design import design_gains, scale_gains
 from nrotor.control.plant import loop_tfs
-from nrotor.rotor import RotorModel
-from nrotor.simulation import simulate
-from nrotor.vehicle import load_vehicle
+from nrotor.model.rotor import RotorModel
+from nrotor.analysis.simulation import simulate
+from nrotor.model.vehicle import load_vehicle
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FILES = {4: "mikrokopter_quad.toml", 6: "hexacopter.toml", 8: "octocopter.toml"}
@@ -77,7 +77,7 @@ def test_coaxial_layout_uses_general_distributor_and_designed_gains_fly():
     # A non-star layout (4 coaxial pairs) goes through the pseudo-inverse distributor; the design must
     # still meet the spec and the nonlinear steps must be stable.
     import tomllib
-    from nrotor.vehicle import Vehicle
+    from nrotor.model.vehicle import Vehicle
     data = tomllib.loads((EXAMPLES / FILES[8]).read_text())
     data["frame"] = {"layout": "coaxial_star", "n_arms": 4, "arm_length_m": 0.3, "coaxial_spacing_m": 0.08}
     for k in ("roll_rate", "pitch_rate", "yaw_rate"):

@@ -10,9 +10,9 @@ import pytest
 from nrotor.control.cascade import CascadeConfig
 from nrotor.control.metrics import step_metrics
 from nrotor.control.plant import LinearPlant, linear_plant, loop_tfs
-from nrotor.rotor import RotorModel
-from nrotor.simulation import simulate
-from nrotor.vehicle import Vehicle, load_vehicle
+from nrotor.model.rotor import RotorModel
+from nrotor.analysis.simulation import simulate
+from nrotor.model.vehicle import Vehicle, load_vehicle
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

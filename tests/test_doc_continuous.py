@@ -22,7 +22,7 @@ from nrotor.controllability.discrete import discrete_doc
 from nrotor.controllability.support_ct import ReachSupport
 from nrotor.controllability.systems import (coaxial_hexacopter_model,
                                             thrust_model_hexacopter)
-from nrotor.errors import InputError
+from nrotor.io.errors import InputError
 
 
 # --------------------------------------------------------------------------- references

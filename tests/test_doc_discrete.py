@@ -19,7 +19,7 @@ from nrotor.controllability import doc, support, zoh, zonotope_inradius  # noqa:
 from nrotor.controllability.systems import (coaxial_hexacopter_model,  # noqa: E402
                                             thrust_model_hexacopter)
 from nrotor.controllability.zonotope import count_tuples  # noqa: E402
-from nrotor.errors import InputError  # noqa: E402
+from nrotor.io.errors import InputError  # noqa: E402
 
 # The engine and the plain enumeration both work in double precision on the same
 # region; observed agreement is ~1e-12 relative, the issue asks for 1e-9.

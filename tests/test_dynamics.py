@@ -7,12 +7,12 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from nrotor import InputError
-from nrotor.allocation import wrench_matrix
-from nrotor.dynamics import (PlantParams, body_wrench, euler_from_quat, full_from_seed, hover_state_full,
+from nrotor.model.allocation import wrench_matrix
+from nrotor.model.dynamics import (PlantParams, body_wrench, euler_from_quat, full_from_seed, hover_state_full,
                              hover_state_seed, quat_from_euler, quat_to_rotation, rhs_full, rhs_seed,
                              seed_from_full, simulate_open_loop, step_full, step_seed)
-from nrotor.rotor import RotorModel
-from nrotor.vehicle import Vehicle
+from nrotor.model.rotor import RotorModel
+from nrotor.model.vehicle import Vehicle
 
 C_T, C_Q = 1.53e-5, 2.2e-7      # N/(rad/s)^2, N m/(rad/s)^2 (a 10-inch propeller, C_QT = 0.0144 m)
 J_DIAG = [0.0125, 0.0135, 0.0231]
@@ -308,7 +308,7 @@ def test_bad_inputs_raise_input_error():
 
 def test_omega_r_is_eq16():
     # eq. (16) by hand for a hexacopter: sum (-1)^i Omega^i = -1 + 2 - 3 + 4 - 5 + 6 = 3 (times 100)
-    from nrotor.dynamics import omega_r
+    from nrotor.model.dynamics import omega_r
     om = 100.0 * np.arange(1, 7)
     spins = Vehicle.star(6, 0.3, 1.0, [0.01, 0.01, 0.02]).spins
     assert omega_r(om, spins) == pytest.approx(300.0)

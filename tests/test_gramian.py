@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from nrotor.controllability import gramian, gramian_doc
-from nrotor.errors import InputError
+from nrotor.io.errors import InputError
 
 
 @pytest.mark.parametrize("a", [-3.0, -0.2, 0.5])

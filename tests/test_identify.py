@@ -5,9 +5,9 @@ from pathlib import Path
 import pytest
 
 from nrotor import InputError
-from nrotor.identify import identify, step_response_metrics
-from nrotor.simulation import simulate
-from nrotor.vehicle import load_vehicle
+from nrotor.analysis.identify import identify, step_response_metrics
+from nrotor.analysis.simulation import simulate
+from nrotor.model.vehicle import load_vehicle
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -9,9 +9,9 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from nrotor import InputError
-from nrotor.allocation import effectiveness_matrix
-from nrotor.linear import LinearModel, seed002_model, thrust_model
-from nrotor.vehicle import Vehicle
+from nrotor.model.allocation import effectiveness_matrix
+from nrotor.model.linear import LinearModel, seed002_model, thrust_model
+from nrotor.model.vehicle import Vehicle
 
 G = 9.80665
 
@@ -236,8 +236,8 @@ def test_reference_quad_seed002_model_by_hand():
     #           b_s = 2 c_T w K_t U_b / (J R_m) = 229.590 N/s
     # (A2):     sigma_ss = (K_e w + R_m c_M w^2 / K_t) / U_b = (5.84161 + 0.609364) / 12 = 0.537583
     # (no no-load current and no ESC resistance in (A1), as the seed writes it)
-    from nrotor.linear import seed002_model_from_vehicle
-    from nrotor.vehicle import load_vehicle
+    from nrotor.model.linear import seed002_model_from_vehicle
+    from nrotor.model.vehicle import load_vehicle
     m = seed002_model_from_vehicle(load_vehicle(REF))
     # hand values with 6 significant digits: 2e-5 relative covers their rounding
     assert np.allclose(np.diag(m.A[8:, 8:]), -18.3785, rtol=2e-5)
@@ -260,8 +260,8 @@ def test_units_in_the_file_do_not_change_the_model(tmp_path):
     assert alt.count("_mm = 225.0") == 1 and "resistance_mohm" in alt
     p = tmp_path / "alt.toml"
     p.write_text(alt)
-    from nrotor.linear import seed002_model_from_vehicle, thrust_model_from_vehicle
-    from nrotor.vehicle import load_vehicle
+    from nrotor.model.linear import seed002_model_from_vehicle, thrust_model_from_vehicle
+    from nrotor.model.vehicle import load_vehicle
     a, b = seed002_model_from_vehicle(load_vehicle(REF)), seed002_model_from_vehicle(load_vehicle(p))
     # unit factors are exact decimal scalings: equal to rounding
     assert np.allclose(a.A, b.A, rtol=1e-12, atol=0) and np.allclose(a.B, b.B, rtol=1e-12, atol=0)
@@ -277,8 +277,8 @@ def test_units_in_the_file_do_not_change_the_model(tmp_path):
 
 
 def test_from_vehicle_errors(tmp_path):
-    from nrotor.linear import seed002_model_from_vehicle
-    from nrotor.vehicle import load_vehicle
+    from nrotor.model.linear import seed002_model_from_vehicle
+    from nrotor.model.vehicle import load_vehicle
     p = tmp_path / "heavy.toml"
     p.write_text(REF.read_text().replace("total_kg = 1.4989828330775545", "total_kg = 5.0"))
     with pytest.raises(InputError, match="cannot hover"):
@@ -291,7 +291,7 @@ def test_from_vehicle_errors(tmp_path):
 
 def test_coaxial_hexacopter_from_vehicle_uses_the_trim():
     import tomllib
-    from nrotor.linear import seed002_model_from_vehicle
+    from nrotor.model.linear import seed002_model_from_vehicle
     data = tomllib.loads(REF.read_text())
     data["frame"] = {"layout": "star_with_centre_pair", "n_outer": 4, "arm_length_m": 0.3,
                      "coaxial_spacing_m": 0.08}
@@ -305,8 +305,8 @@ def test_coaxial_hexacopter_from_vehicle_uses_the_trim():
     m2 = seed002_model_from_vehicle(Vehicle.from_dict(data, source="hexa.toml"))
     s = -m2.u_min
     assert s.std() > 1e-3
-    from nrotor.allocation import effectiveness_matrix
-    from nrotor.trim import hover_trim
+    from nrotor.model.allocation import effectiveness_matrix
+    from nrotor.model.trim import hover_trim
     v2 = Vehicle.from_dict(data, source="hexa.toml")
     f = hover_trim(effectiveness_matrix(v2, 2.150992327588701e-7 / 1.2273199791276521e-5),
                    v2.mass_kg * G).thrusts_n
@@ -317,8 +317,8 @@ def test_nrotor_doc_reads_the_model_json(tmp_path, capsys):
     # the to_dict() format is the contract of `nrotor doc SYSTEM.json`
     from nrotor.cli import main
     from nrotor.controllability import doc
-    from nrotor.linear import seed002_model_from_vehicle
-    from nrotor.vehicle import load_vehicle
+    from nrotor.model.linear import seed002_model_from_vehicle
+    from nrotor.model.vehicle import load_vehicle
     m = seed002_model_from_vehicle(load_vehicle(REF))
     p = tmp_path / "quad_system.json"
     p.write_text(json.dumps(m.to_dict()))

@@ -11,7 +11,7 @@ from nrotor.controllability.continuous import ContinuousProblem
 from nrotor.design.evaluate_design import (GroupTable, design_model, phi_functions, phi_integral,
                                            reach_bound, screen, xi1_bound)
 from nrotor.design.study import study_from_dict
-from nrotor.units import G0
+from nrotor.io.units import G0
 
 HEX = {"layout": {"kind": "star_with_centre_pair", "n_outer": 4, "groups": [1, 1, 1, 1, 2, 2]},
        "mass": {"targets_kg": [10.0]}, "doc": {"recovery_times_s": [0.05]}}

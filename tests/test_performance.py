@@ -10,10 +10,10 @@ import pytest
 from scipy.optimize import fsolve
 
 from nrotor import InputError
-from nrotor.performance import evaluate
-from nrotor.performance_vec import (battery_point, evaluate_designs, hover_point, motor_point,
+from nrotor.analysis.performance import evaluate
+from nrotor.analysis.performance_vec import (battery_point, evaluate_designs, hover_point, motor_point,
                                     uniform_throttle_point)
-from nrotor.vehicle import Vehicle
+from nrotor.model.vehicle import Vehicle
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
@@ -147,7 +147,7 @@ def test_battery_point_power_balance_limits_and_infeasible():
 def test_array_core_matches_the_object_api_and_broadcasts():
     v = _vehicle()
     ev = evaluate(v)
-    from nrotor.components import components_from_vehicle
+    from nrotor.model.components import components_from_vehicle
     c = components_from_vehicle(v)
     ct, cm = c["propeller"].coefficients(np.array(500.0), c["atmosphere"].density_kg_m3)
     m, b = c["motor"], c["battery"]
@@ -207,7 +207,7 @@ def test_forward_flight_force_balance_and_brute_force_best_range():
     assert drag == pytest.approx(14.7 * math.tan(math.radians(ev.max_tilt_deg)), rel=1e-12)
     # brute force: a 20001-point sweep of the range (hover chain at T = W / (4 cos theta))
     th = np.linspace(0, math.radians(ev.max_tilt_deg), 20001)
-    from nrotor.components import components_from_vehicle
+    from nrotor.model.components import components_from_vehicle
     c = components_from_vehicle(_vehicle())
     ct, cm = c["propeller"].coefficients(np.zeros_like(th), rho)
     m, b = c["motor"], c["battery"]
@@ -258,7 +258,7 @@ def test_table_propeller_fixed_point():
                                                             "PER3_10x45MR.dat"), "mass_g": 13.0}
     v = Vehicle.from_dict(data, source=str(REF))
     ev = evaluate(v)
-    from nrotor.components import components_from_vehicle
+    from nrotor.model.components import components_from_vehicle
     p = components_from_vehicle(v)["propeller"]
     w = ev.hover.speed_rad_s
     # converged to 1e-12 in w: T(w) = c_T(w) w^2 = 3.675 N to ~1e-11
@@ -285,7 +285,7 @@ def test_redundant_layout_uses_the_trim_and_sums_the_battery_current():
     ev = evaluate(Vehicle.from_dict(data, source="hexa.toml"))
     f = np.asarray(ev.hover.per_rotor["thrust_n"])
     assert f.std() > 0.01
-    from nrotor.components import components_from_vehicle
+    from nrotor.model.components import components_from_vehicle
     c = components_from_vehicle(Vehicle.from_dict(data, source="hexa.toml"))
     ct, cm = c["propeller"].coefficients(np.zeros(6), ev.air_density_kg_m3)
     m = c["motor"]
@@ -330,9 +330,9 @@ def test_missing_component_table_names_file_and_field():
 
 
 def test_control_authority_is_wired_to_acai_and_doc():
-    from nrotor.allocation import effectiveness_matrix
+    from nrotor.model.allocation import effectiveness_matrix
     from nrotor.controllability import acai, doc
-    from nrotor.linear import seed002_model_from_vehicle
+    from nrotor.model.linear import seed002_model_from_vehicle
     v = _vehicle()
     ev = evaluate(v, doc_tr_s=0.1, doc_steps=10)
     k_mu = 2.150992327588701e-7 / 1.2273199791276521e-5      # c_M / c_T of the hand computation

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from nrotor.components import (ESC, BladeElementPropeller, Motor, Propulsor, TablePropeller,
+from nrotor.model.components import (ESC, BladeElementPropeller, Motor, Propulsor, TablePropeller,
                                air_density, eq8_coefficients, propulsor_f_omega,
                                propulsor_linearisation, propulsor_speed_at_throttle,
                                propulsor_steady_state)
-from nrotor.errors import InputError
+from nrotor.io.errors import InputError
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "propellers"
 RPM = math.pi / 30

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from nrotor import InputError
-from nrotor.fields import Section
-from nrotor.rotor import RotorModel
-from nrotor.vehicle import Vehicle, load_vehicle
+from nrotor.io.fields import Section
+from nrotor.model.rotor import RotorModel
+from nrotor.model.vehicle import Vehicle, load_vehicle
 
 RHO = 1.225
 R = 0.126
@@ -313,7 +313,7 @@ def test_to_dict_is_json_safe():
 
 def test_rotor_model_reads_the_same_isa_density_as_the_component_models(tmp_path):
     # [environment] altitude 1000 m, ISA temperature: ISA table density 1.1117 kg/m^3; the
-    # seed-000 rotor model must use the same value as nrotor.components.atmosphere.
+    # seed-000 rotor model must use the same value as nrotor.model.components.atmosphere.
     p = tmp_path / "v.toml"
     p.write_text('[frame]\nlayout = "star"\nn_rotors = 4\narm_length_m = 0.25\n'
                  '[mass]\ntotal_kg = 1.0\n[inertia]\nixx_kg_m2 = 0.01\niyy_kg_m2 = 0.01\nizz_kg_m2 = 0.02\n'

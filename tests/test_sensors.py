@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from nrotor import InputError
-from nrotor.dynamics import quat_from_euler, quat_to_rotation
-from nrotor.fields import Section
-from nrotor.sensors import (ComplementaryFilter, GyroFilter, SensorConfig, accel_angles, angle_estimate_tf,
+from nrotor.model.dynamics import quat_from_euler, quat_to_rotation
+from nrotor.io.fields import Section
+from nrotor.model.sensors import (ComplementaryFilter, GyroFilter, SensorConfig, accel_angles, angle_estimate_tf,
                             complementary_gain, complementary_step, complementary_tf, gyro_lpf_step, gyro_tf,
                             lpf_alpha)
 

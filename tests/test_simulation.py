@@ -10,8 +10,8 @@ import pytest
 
 from nrotor import InputError, Vehicle
 from nrotor.control.cascade import CascadeConfig
-from nrotor.simulation import simulate
-from nrotor.vehicle import load_vehicle
+from nrotor.analysis.simulation import simulate
+from nrotor.model.vehicle import load_vehicle
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FILES = {4: "mikrokopter_quad.toml", 6: "hexacopter.toml", 8: "octocopter.toml"}

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from nrotor.design.study import load_study, study_from_dict
-from nrotor.errors import InputError
+from nrotor.io.errors import InputError
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from nrotor import InputError
-from nrotor.allocation import effectiveness_matrix
-from nrotor.trim import hover_trim, nonnegative_trim_exists
-from nrotor.vehicle import Vehicle, coaxial_star_rotors, star_rotors, star_with_centre_pair_rotors
+from nrotor.model.allocation import effectiveness_matrix
+from nrotor.model.trim import hover_trim, nonnegative_trim_exists
+from nrotor.model.vehicle import Vehicle, coaxial_star_rotors, star_rotors, star_with_centre_pair_rotors
 
 G = 9.80665
 INERTIA = [0.1, 0.1, 0.2]

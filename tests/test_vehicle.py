@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nrotor import InputError, Vehicle
-from nrotor.vehicle import Part, load_vehicle, mass_properties, star_rotors, \
+from nrotor.model.vehicle import Part, load_vehicle, mass_properties, star_rotors, \
     star_with_centre_pair_rotors
 
 

@@ -10,8 +10,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from nrotor.performance import evaluate  # noqa: E402
-from nrotor.vehicle import load_vehicle  # noqa: E402
+from nrotor.analysis.performance import evaluate  # noqa: E402
+from nrotor.model.vehicle import load_vehicle  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 

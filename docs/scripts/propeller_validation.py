@@ -22,9 +22,9 @@ ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT.parent / "shared" / "data" / "propellers"
 sys.path.insert(0, str(ROOT / "src"))
 
-from nrotor.components import (BladeElementPropeller, read_apc_per3,  # noqa: E402
+from nrotor.model.components import (BladeElementPropeller, read_apc_per3,  # noqa: E402
                                read_uiuc_static)
-from nrotor.units import INCH  # noqa: E402
+from nrotor.io.units import INCH  # noqa: E402
 
 TYPICAL_RPM = 5000.0
 PITCH_TOL_IN = 0.25

@@ -18,11 +18,11 @@ from pathlib import Path
 from nrotor.control.cascade import CascadeConfig
 from nrotor.control.design import design_gains
 from nrotor.control.plant import loop_tfs
-from nrotor.identify import identify, step_response_metrics
+from nrotor.analysis.identify import identify, step_response_metrics
 from nrotor.report.plots import plot_fig7, plot_steps
-from nrotor.rotor import RotorModel
-from nrotor.simulation import simulate
-from nrotor.vehicle import load_vehicle
+from nrotor.model.rotor import RotorModel
+from nrotor.analysis.simulation import simulate
+from nrotor.model.vehicle import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 IMG = ROOT / "docs" / "img"

@@ -24,10 +24,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from nrotor.dynamics import (PlantParams, full_from_seed, hover_state_seed,  # noqa: E402
+from nrotor.model.dynamics import (PlantParams, full_from_seed, hover_state_seed,  # noqa: E402
                              simulate_open_loop)
-from nrotor.rotor import RotorModel  # noqa: E402
-from nrotor.vehicle import Part, Vehicle  # noqa: E402
+from nrotor.model.rotor import RotorModel  # noqa: E402
+from nrotor.model.vehicle import Part, Vehicle  # noqa: E402
 
 OUT = Path(__file__).resolve().parents[1] / "img"
 

@@ -2,7 +2,7 @@
 
 Each sub-command lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func(args) -> int``.
-User errors (:class:`nrotor.errors.InputError`) are printed as one line on
+User errors (:class:`nrotor.io.errors.InputError`) are printed as one line on
 stderr with exit status 2; no traceback.
 """
 
@@ -13,7 +13,7 @@ import importlib
 import importlib.util
 import sys
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 #: sub-command modules, in the order ``nrotor --help`` lists them
 COMMANDS = ("simulate", "evaluate", "doc", "optimize")

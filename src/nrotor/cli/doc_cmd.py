@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 
 def register(subparsers) -> None:

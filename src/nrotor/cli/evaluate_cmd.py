@@ -1,9 +1,9 @@
 """``nrotor evaluate VEHICLE.toml [--throttle-limit 0.8] [--json]``.
 
-Prints the performance table of :func:`nrotor.performance.evaluate` (hover,
+Prints the performance table of :func:`nrotor.analysis.performance.evaluate` (hover,
 full throttle, payload, tilt, speed, range, warnings), or with ``--json`` one
 JSON object (``Evaluation.to_dict()``).  Bad files exit with status 2 and a
-one-line error (the dispatcher prints the :class:`~nrotor.errors.InputError`).
+one-line error (the dispatcher prints the :class:`~nrotor.io.errors.InputError`).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 
 def _fraction(text: str) -> float:
@@ -60,8 +60,8 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..performance import evaluate
-    from ..vehicle import load_vehicle
+    from ..analysis.performance import evaluate
+    from ..model.vehicle import load_vehicle
     vehicle = load_vehicle(args.vehicle)
     ev = evaluate(vehicle, args.throttle_limit, trim=args.trim, battery_sag=not args.no_battery_sag,
                   drag_area_m2=args.drag_area, doc_tr_s=args.doc_tr, doc_steps=args.doc_steps)

@@ -1,6 +1,6 @@
 """``nrotor simulate VEHICLE.toml --scenario seed-steps|seed-fig7 [--model full|seed] [--json] [--plot FILE.png]``.
 
-Runs the seed-000 closed-loop attitude tests (:func:`nrotor.simulation.simulate`)
+Runs the seed-000 closed-loop attitude tests (:func:`nrotor.analysis.simulation.simulate`)
 and prints, per loop, rise time (10-90 %), overshoot and 2 % settling time; with
 ``seed-fig7`` also the cross-axis coupling.  ``--json`` prints one object::
 
@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import math
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 LOOP_ORDER = ("roll_angle", "pitch_angle", "roll_rate", "pitch_rate", "yaw_rate")
 
@@ -40,8 +40,8 @@ def _num(v):
 
 
 def run(args) -> int:
-    from ..simulation import simulate
-    from ..vehicle import load_vehicle
+    from ..analysis.simulation import simulate
+    from ..model.vehicle import load_vehicle
     duration = None
     if args.duration is not None:
         try:

@@ -29,7 +29,7 @@ angle-loop crossover near 2 rad/s for *any* arrangement of the blocks (the D
 lead adds at most its high-frequency gain 10 above its zero at 11 rad/s), so
 the seed's 0.196 s angle rise time cannot be reached.  The scale is therefore
 one of the quantities identified from the seed's angle step
-(:mod:`nrotor.identify`, ``docs/control_seed000.md``).
+(:mod:`nrotor.analysis.identify`, ``docs/control_seed000.md``).
 
 The ``[control]`` table of a vehicle file
 -----------------------------------------
@@ -64,8 +64,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numba import njit
 
-from ..errors import InputError
-from ..fields import Section
+from ..io.errors import InputError
+from ..io.fields import Section
 from . import discrete as _discrete
 from .discrete import (SAMPLE_RATE_HZ, DiscreteTF, derivative_block, fo_step, gain_block, integral_block,
                        refresh_numba_cache)

@@ -24,7 +24,7 @@ Two rules, both working on the discrete loop transfer functions of
 Examples
 --------
 >>> from pathlib import Path
->>> from nrotor.vehicle import load_vehicle
+>>> from nrotor.model.vehicle import load_vehicle
 >>> v = load_vehicle(Path(__file__).resolve().parents[3] / "examples" / "mikrokopter_quad.toml")
 >>> d = design_gains(v, pm_deg=60.0)
 >>> all(x.phase_margin_deg >= 59.9 and x.stable for x in d.loops.values())
@@ -38,8 +38,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InputError
-from ..rotor import RotorModel
+from ..io.errors import InputError
+from ..model.rotor import RotorModel
 from .cascade import LOOPS, CascadeConfig
 from .plant import LinearPlant, freq_response, linear_plant, loop_tfs
 

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 __all__ = ["SAMPLE_RATE_HZ", "DiscreteTF", "gain_block", "integral_block", "derivative_block",
            "fo_step", "refresh_numba_cache"]

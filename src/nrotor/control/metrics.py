@@ -37,7 +37,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 __all__ = ["StepMetrics", "step_metrics"]
 

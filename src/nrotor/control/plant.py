@@ -47,8 +47,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..allocation import effectiveness_matrix, general_distributor, star_distributor
-from ..errors import InputError
+from ..model.allocation import effectiveness_matrix, general_distributor, star_distributor
+from ..io.errors import InputError
 from .cascade import LOOPS, CascadeConfig
 
 __all__ = ["LinearPlant", "linear_plant", "vehicle_distributor", "LoopTF", "loop_tfs", "hover_omega"]
@@ -59,7 +59,7 @@ _AX = {"roll": 0, "pitch": 1, "yaw": 2}
 def vehicle_distributor(vehicle, k_mu_m: float | None = None) -> np.ndarray:
     """Distributor for a vehicle: seed 000 eq. (14) for a star, pseudo-inverse otherwise.
 
-    The pseudo-inverse of ``B_f`` (``nrotor.allocation.general_distributor``) is
+    The pseudo-inverse of ``B_f`` (``nrotor.model.allocation.general_distributor``) is
     rescaled column by column so that on a star it equals eq. (14) (columns
     ``1/n``, ``2/(n l)``, ``2/(n l)``, ``1/(n k_mu)`` undone), keeping Table 2
     gains meaningful for other layouts.
@@ -147,7 +147,7 @@ class LinearPlant:
 
 
 def linear_plant(vehicle, rotor_model, dt: float = 1.0 / 487.0) -> LinearPlant:
-    """Build :class:`LinearPlant` from a vehicle and its :class:`~nrotor.rotor.RotorModel`.
+    """Build :class:`LinearPlant` from a vehicle and its :class:`~nrotor.model.rotor.RotorModel`.
 
     Uses the distributor of :func:`vehicle_distributor`, the ``C_pwm`` gain,
     ``c_T``, ``c_Q`` at hover, the rotor inertia ``J_r``, the diagonal of the
@@ -287,7 +287,7 @@ def loop_tfs(vehicle, rotor_model, controller: CascadeConfig, sensors=None,
     vehicle, rotor_model
         The vehicle and its rotor model (ignored when ``plant`` is given).
     controller : CascadeConfig
-    sensors : nrotor.sensors.SensorConfig, optional
+    sensors : nrotor.model.sensors.SensorConfig, optional
         Gyro low-pass cutoff and complementary-filter time constant (default:
         the vehicle's ``[sensors]`` table).
     plant : LinearPlant, optional
@@ -304,16 +304,16 @@ def loop_tfs(vehicle, rotor_model, controller: CascadeConfig, sensors=None,
     filtered gyro ``H_vel`` of the sampled body rate and with the sampled true
     angle (both from the same ZOH plant), not with a numerical derivative.
     """
-    from ..sensors import complementary_gain, gyro_tf
+    from ..model.sensors import complementary_gain, gyro_tf
     dt = controller.dt
     if plant is None:
         plant = linear_plant(vehicle, rotor_model, dt)
     if sensors is None:
-        from ..simulation import sensor_config
-        sensors = sensor_config(vehicle, dt)
+        from ..model.sensors import SensorConfig
+        sensors = SensorConfig.from_vehicle(vehicle, dt)
     h_vel = gyro_tf(sensors.gyro_cutoff_hz, dt)
     # complementary filter est = k est_prev + k dt rate + (1 - k) angle, i.e. the 1 x 2
-    # [k dt z/(z - k), (1 - k) z/(z - k)] of nrotor.sensors.complementary_tf, as one state space
+    # [k dt z/(z - k), (1 - k) z/(z - k)] of nrotor.model.sensors.complementary_tf, as one state space
     kc = complementary_gain(sensors.complementary_time_constant_s, dt)
     comp_ss = control.ss([[kc]], [[kc * dt, 1.0 - kc]], [[kc]], [[kc * dt, 1.0 - kc]], dt)
     out = {}

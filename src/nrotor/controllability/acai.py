@@ -24,8 +24,8 @@ The documented example of the authors' lab: plus quad, arm 0.28 m,
 ``k_mu = 0.1``, thrust in [0, 6] N, hover lift 15 N:
 
 >>> import numpy as np
->>> from nrotor.allocation import effectiveness_from_geometry
->>> from nrotor.vehicle import star_rotors
+>>> from nrotor.model.allocation import effectiveness_from_geometry
+>>> from nrotor.model.vehicle import star_rotors
 >>> rotors = star_rotors(4, 0.28)
 >>> Bf = effectiveness_from_geometry([r.position_m for r in rotors], [r.axis for r in rotors],
 ...                                  [r.spin for r in rotors], 0.1)
@@ -40,7 +40,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..errors import InputError
+from ..io.errors import InputError
 from .result import json_safe
 from .zonotope import facet_normals
 

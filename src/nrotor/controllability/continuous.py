@@ -90,7 +90,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import minimize
 
-from ..errors import InputError
+from ..io.errors import InputError
 from .result import DocResult
 from .support_ct import ReachSupport
 

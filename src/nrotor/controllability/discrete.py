@@ -54,7 +54,7 @@ import time
 import numpy as np
 from scipy.linalg import expm
 
-from ..errors import InputError
+from ..io.errors import InputError
 from .result import DocResult
 from .zonotope import MAX_TUPLES, RANK_TOL, zonotope_inradius
 
@@ -86,7 +86,7 @@ def zoh(A, B, dt: float) -> tuple[np.ndarray, np.ndarray]:
 def check_system(A, B, u_min, u_max, t_r=None, *, source: str | None = None, names=None):
     """Validate ``(A, B, u_min, u_max, t_r)``; returns float arrays.
 
-    Raises :class:`~nrotor.errors.InputError` naming the field and the rule for
+    Raises :class:`~nrotor.io.errors.InputError` naming the field and the rule for
     shape mismatches, non-finite entries, ``u_min > u_max``, a box not containing
     0, or ``t_r <= 0``.  ``names`` maps the field names used in messages
     (default ``A``, ``B``, ``u_min``, ``u_max``, ``t_r``).

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from ..errors import InputError
+from ..io.errors import InputError
 from .result import json_safe
 
 __all__ = ["gramian", "gramian_doc", "GramianResult"]

@@ -2,7 +2,7 @@
 
 These are self-contained fixtures used by the tests, the benchmark
 (``benchmarks/doc_speed.py``) and the continuous-time DOC; the full linear model
-built from component data lives in :mod:`nrotor.linear` (performance helper).
+built from component data lives in :mod:`nrotor.model.linear` (performance helper).
 
 14-state model, seed 002 eqs. (20)-(22)
 ---------------------------------------
@@ -16,7 +16,7 @@ rad, rad, m/s, rad/s x3, N; body frame x fwd, y right, z down), input
 with ``J = diag(-m, J_xx, J_yy, J_zz)`` (the ``-m``: lift is upward, ``v_z`` is
 positive down).  ``B_f`` is seed 002 eq. (17) for the seed's coaxial hexacopter
 (Fig. 4): a quad in plus configuration around a coaxial centre pair
-(:func:`nrotor.vehicle.star_with_centre_pair_rotors`).
+(:func:`nrotor.model.vehicle.star_with_centre_pair_rotors`).
 
 Default numbers (a plausible 10 kg vehicle; *assumed*, the seed's 312-row data
 sheet is not public):
@@ -59,8 +59,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..allocation import effectiveness_from_geometry
-from ..vehicle import star_with_centre_pair_rotors
+from ..model.allocation import effectiveness_from_geometry
+from ..model.vehicle import star_with_centre_pair_rotors
 
 __all__ = ["LinearSystem", "coaxial_hexacopter_model", "thrust_model_hexacopter",
            "hexacopter_effectiveness", "double_integrator"]

@@ -66,7 +66,7 @@ from typing import Sequence
 import numpy as np
 from numba import njit
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 __all__ = ["ZonotopeDistance", "zonotope_inradius", "support", "facet_normals",
            "count_tuples", "RANK_TOL"]
@@ -459,7 +459,7 @@ def zonotope_inradius(generators, lo, hi, groups=None, *, normal_map=None,
         Generators ``g_j`` as columns.
     lo, hi : array (p,) or scalar
         Coefficient box ``lo_j <= u_j <= hi_j``; must contain 0 (else
-        :class:`~nrotor.errors.InputError`).
+        :class:`~nrotor.io.errors.InputError`).
     groups : list of index arrays, optional
         Partition of the generators into groups spanning low-dimensional
         subspaces (e.g. one group per input).  Any partition gives the exact

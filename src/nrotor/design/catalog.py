@@ -3,7 +3,7 @@
 A catalogue is a comma-separated file with one header row.  Every numeric
 column carries its unit in its name (``kv_rpm_per_v``, ``mass_g``,
 ``resistance_mohm``, ``diameter_in``, ``capacity_mah`` ...), exactly like the
-fields of a vehicle file (:mod:`nrotor.fields`).  There is one schema per
+fields of a vehicle file (:mod:`nrotor.io.fields`).  There is one schema per
 *kind*:
 
 ``motors``, ``propellers``, ``batteries``, ``escs``
@@ -25,8 +25,8 @@ read from a data sheet.
 :func:`load_catalog` checks a file and returns a :class:`pandas.DataFrame`
 with **SI columns** (``kv_rad_per_s_per_v``, ``mass_kg``, ``resistance_ohm``,
 ``diameter_m``, ``capacity_c`` in coulomb ...), converted once with the
-factors of :mod:`nrotor.units`; :func:`save_catalog` writes such a table back
-in the file units.  Each broken rule raises :class:`nrotor.errors.InputError`
+factors of :mod:`nrotor.io.units`; :func:`save_catalog` writes such a table back
+in the file units.  Each broken rule raises :class:`nrotor.io.errors.InputError`
 naming the file, the data row (1-based, the header is not counted; the file
 line is given too), the column, the value and the rule.
 
@@ -58,7 +58,7 @@ Examples
 >>> read_catalog(io.StringIO(bad), "motors", file="m.csv")
 Traceback (most recent call last):
 ...
-nrotor.errors.InputError: m.csv: row 1 (line 2), column kv_rpm_per_v = '-920': must be > 0
+nrotor.io.errors.InputError: m.csv: row 1 (line 2), column kv_rpm_per_v = '-920': must be > 0
 """
 
 from __future__ import annotations
@@ -75,8 +75,8 @@ from typing import IO, Iterable
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
-from ..units import FACTORS, FAMILIES
+from ..io.errors import InputError
+from ..io.units import FACTORS, FAMILIES
 
 __all__ = [
     "Column", "Schema", "SCHEMAS", "KINDS", "ESTIMATED_SEPARATOR",
@@ -115,7 +115,7 @@ class Column:
         Field name without unit (``mass``); the file column is ``base_<unit>``
         for a quantity, ``base`` itself for text and dimensionless numbers.
     family : str or None
-        Unit family of :data:`nrotor.units.FAMILIES`; ``None`` for a
+        Unit family of :data:`nrotor.io.units.FAMILIES`; ``None`` for a
         dimensionless number, ``"text"`` for a string.
     rule : str
         ``positive``, ``nonnegative``, ``fraction``, ``blades``, ``count`` (numbers) or ``text``.
@@ -639,7 +639,7 @@ def _need(row, name, what):
 
 
 def motor_from_row(row, prefix: str = ""):
-    """A :class:`nrotor.components.Motor` from a row of an SI ``motors`` (or ``groups``) table.
+    """A :class:`nrotor.model.components.Motor` from a row of an SI ``motors`` (or ``groups``) table.
 
     ``prefix`` is ``"motor_"`` for the mass, diameter and current limit of a
     ``groups`` row (:func:`group_components` sets it).  A missing value the
@@ -651,7 +651,7 @@ def motor_from_row(row, prefix: str = ""):
     >>> round(m.kv_rpm_per_v), m.resistance_ohm, m.mass_kg
     (2400, 0.23, 0.016)
     """
-    from ..components import Motor
+    from ..model.components import Motor
     return Motor(kv_rad_per_s_per_v=_need(row, "kv_rad_per_s_per_v", "Motor"),
                  no_load_current_a=_need(row, "no_load_current_a", "Motor"),
                  no_load_voltage_v=_given(row, "no_load_voltage_v") or 10.0,
@@ -664,13 +664,13 @@ def motor_from_row(row, prefix: str = ""):
 def propeller_from_row(row, prefix: str = "", model: str = "eq8", rho: float = 1.225):
     """A propeller model from a row of an SI ``propellers`` (or ``groups``, ``prefix="prop_"``) table.
 
-    ``model="eq8"``: :class:`nrotor.components.BladeElementPropeller` (seed 002
+    ``model="eq8"``: :class:`nrotor.model.components.BladeElementPropeller` (seed 002
     eq. (8)) from diameter, pitch and blades; ``model="static"``:
-    :class:`nrotor.components.ConstantPropeller` from the row's static
+    :class:`nrotor.model.components.ConstantPropeller` from the row's static
     ``ct_static``/``cp_static`` at density ``rho`` (scaled with density).
     An empty mass lets the model use its own estimate.
     """
-    from ..components import BladeElementPropeller, ConstantPropeller, dimensional_from_uiuc
+    from ..model.components import BladeElementPropeller, ConstantPropeller, dimensional_from_uiuc
     d = _need(row, f"{prefix}diameter_m", "propeller")
     h = _need(row, f"{prefix}pitch_m", "propeller")
     blades = int(_given(row, f"{prefix}blades") or 2)
@@ -686,11 +686,11 @@ def propeller_from_row(row, prefix: str = "", model: str = "eq8", rho: float = 1
 
 
 def battery_from_row(row, prefix: str = ""):
-    """A :class:`nrotor.components.Battery` from a row of an SI ``batteries`` (or ``groups``) table.
+    """A :class:`nrotor.model.components.Battery` from a row of an SI ``batteries`` (or ``groups``) table.
 
     Empty resistance -> 0, empty C rate -> unlimited, empty usable fraction -> the model's default.
     """
-    from ..components import Battery
+    from ..model.components import Battery
     cap = _need(row, f"{prefix}capacity_c", "Battery")
     volts = _need(row, f"{prefix}voltage_v", "Battery")
     return Battery(voltage_v=volts, capacity_c=cap,
@@ -701,11 +701,11 @@ def battery_from_row(row, prefix: str = ""):
 
 
 def esc_from_row(row, prefix: str = ""):
-    """A :class:`nrotor.components.ESC` from a row of an SI ``escs`` (or ``groups``) table.
+    """A :class:`nrotor.model.components.ESC` from a row of an SI ``escs`` (or ``groups``) table.
 
     Empty resistance -> 0, empty current limit -> unlimited, empty mass -> 0.
     """
-    from ..components import ESC
+    from ..model.components import ESC
     return ESC(resistance_ohm=_given(row, f"{prefix}resistance_ohm") or 0.0,
                max_current_a=_given(row, f"{prefix}max_current_a") or float("inf"),
                mass_kg=_given(row, f"{prefix}mass_kg") or 0.0)

@@ -61,8 +61,8 @@ from typing import Sequence
 
 import pandas as pd
 
-from ..errors import InputError
-from ..units import RPM
+from ..io.errors import InputError
+from ..io.units import RPM
 from .catalog import DEFAULT_GROUPS_RESOURCE, ESTIMATED_SEPARATOR, from_file_table, write_catalog
 from .estimation import CELL_VOLTAGE_V, NO_LOAD_VOLTAGE_V, EstimationRules, _sig, fit_loglog
 

@@ -48,7 +48,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass
 from typing import Any, Callable, Sequence
 
-from ..errors import InputError
+from ..io.errors import InputError
 from .store import ResultStore
 
 __all__ = ["run_tasks", "SweepStats", "evaluate_chunk", "shutdown_pools"]

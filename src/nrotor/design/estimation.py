@@ -62,8 +62,8 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from ..errors import InputError
-from ..units import G0, RPM
+from ..io.errors import InputError
+from ..io.units import G0, RPM
 
 __all__ = [
     "Fit", "fit_loglog", "fit_linear", "EstimationRules", "MotorEstimate", "default_data_dir",
@@ -363,10 +363,10 @@ class EstimationRules:
                             no_load_voltage_v: float = NO_LOAD_VOLTAGE_V):
         """(ω, K_e) at σ = 1: root of seed 002 eq. (A2), ``K_t/R (U_b - K_e ω) = c_M ω²``.
 
-        K_e = K_t from seed 002 eq. (10) (:func:`nrotor.components.back_emf_constant`), ω from
-        :func:`nrotor.components.propulsor_speed_at_throttle` -- the component models, not a copy.
+        K_e = K_t from seed 002 eq. (10) (:func:`nrotor.model.components.back_emf_constant`), ω from
+        :func:`nrotor.model.components.propulsor_speed_at_throttle` -- the component models, not a copy.
         """
-        from ..components import back_emf_constant, propulsor_speed_at_throttle
+        from ..model.components import back_emf_constant, propulsor_speed_at_throttle
         ke = back_emf_constant(kv_rad_per_s_per_v, no_load_current_a, no_load_voltage_v, resistance_ohm)
         w = propulsor_speed_at_throttle(1.0, c_m, ke, ke, resistance_ohm, voltage_v)
         if np.ndim(w) == 0:

@@ -11,11 +11,11 @@ vehicle mass.  Two evaluation paths share the same model:
     endurance, the payload, the constraints -- and a cheap **upper bound of the
     DOC**, :func:`xi1_bound`.  Algorithm 1 steps 3-5 for every design at once.
 :func:`evaluate_design` (one design, the engine's task function)
-    builds the :class:`~nrotor.vehicle.Vehicle`, ``B_f``
-    (:func:`~nrotor.allocation.effectiveness_matrix`), the hover trim
-    (:func:`~nrotor.trim.hover_trim`), each rotor's
-    :class:`~nrotor.components.Propulsor` linearisation, the 14-state model
-    (:func:`~nrotor.linear.seed002_model`) and its DOC
+    builds the :class:`~nrotor.model.vehicle.Vehicle`, ``B_f``
+    (:func:`~nrotor.model.allocation.effectiveness_matrix`), the hover trim
+    (:func:`~nrotor.model.trim.hover_trim`), each rotor's
+    :class:`~nrotor.model.components.Propulsor` linearisation, the 14-state model
+    (:func:`~nrotor.model.linear.seed002_model`) and its DOC
     (:func:`~nrotor.controllability.doc`, continuous time by default), i.e.
     Algorithm 1 step 6.  The screening arrays equal this path to rounding
     (tested).
@@ -55,11 +55,11 @@ from typing import Any, Sequence
 import numpy as np
 from numba import njit
 
-from ..components import Propulsor, blade_inertia, rotor_inertia
-from ..errors import InputError
-from ..performance_vec import battery_point, motor_point, uniform_throttle_point
-from ..units import G0
-from ..vehicle import coaxial_star_rotors, star_rotors, star_with_centre_pair_rotors
+from ..model.components import Propulsor, blade_inertia, rotor_inertia
+from ..io.errors import InputError
+from ..analysis.performance_vec import battery_point, motor_point, uniform_throttle_point
+from ..io.units import G0
+from ..model.vehicle import coaxial_star_rotors, star_rotors, star_with_centre_pair_rotors
 from .catalog import default_groups, group_components, load_catalog
 from .study import Study
 
@@ -624,7 +624,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
 
 
 def _trim(method, Bf, weight, c_t, c_m, k_e, r_m, u_b):
-    """Hover thrusts ``B_f f = m g e_1`` (eq. (6)) for every design; see :mod:`nrotor.trim`."""
+    """Hover thrusts ``B_f f = m g e_1`` (eq. (6)) for every design; see :mod:`nrotor.model.trim`."""
     N, _, n = Bf.shape
     if method == "least_squares":
         BBt = Bf @ np.transpose(Bf, (0, 2, 1))
@@ -687,10 +687,10 @@ def design_model(study: Study, groups: GroupTable, ids: Sequence[int], mass_kg: 
     Returns ``(model, vehicle, f_ss, B_f, propulsors)``; raises ``InputError`` when the
     design cannot hover (no trim, throttle above 1).
     """
-    from ..allocation import effectiveness_matrix
-    from ..linear import seed002_model
-    from ..trim import hover_trim
-    from ..vehicle import Vehicle
+    from ..model.allocation import effectiveness_matrix
+    from ..model.linear import seed002_model
+    from ..model.trim import hover_trim
+    from ..model.vehicle import Vehicle
     trim = trim or study.trim
     rows = groups.index(list(ids), field="design")
     sc = screen(study, groups, rows[None, :], mass_kg)
@@ -731,7 +731,8 @@ def evaluate_design(context: dict, payload: dict) -> dict:
     ``min(value, bound)``: both are upper bounds of the true DOC (``bound`` is the
     :func:`xi1_bound` of the screening), and the smaller one is nearer to it.
     """
-    from ..controllability import acai, doc
+    from ..controllability import acai
+    from ..controllability import doc
     study, groups = context["study"], context["groups"]
     trim = payload.get("trim") or study.trim
     model, veh, f, B_f, props = design_model(study, groups, payload["ids"], payload.get("mass_kg"),

@@ -72,7 +72,7 @@ from typing import Iterable
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
+from ..io.errors import InputError
 from .catalog import ESTIMATED_SEPARATOR, from_file_table
 
 __all__ = [

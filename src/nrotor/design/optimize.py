@@ -63,7 +63,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..io.errors import InputError
 from .engine import run_tasks
 from .evaluate_design import GroupTable, Screening, evaluate_design, reach_bound, screen
 from .pareto import pareto_mask

@@ -19,7 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 __all__ = ["pareto_mask", "pareto_ranks", "top_k"]
 

@@ -31,7 +31,7 @@ import sqlite3
 from pathlib import Path
 from typing import Iterable, Iterator
 
-from ..errors import InputError
+from ..io.errors import InputError
 
 __all__ = ["ResultStore"]
 

@@ -2,7 +2,7 @@
 
 A study is data (a TOML file or a :class:`Study`).  Every field carries its
 unit in its name, and every broken rule raises
-:class:`~nrotor.errors.InputError` naming the file, the field, the value and
+:class:`~nrotor.io.errors.InputError` naming the file, the field, the value and
 the rule.  The schema (all tables optional except ``[layout]``, ``[mass]`` and
 ``[doc]``; see ``docs/optimization.md``)::
 
@@ -53,7 +53,7 @@ Examples
 ...                  "doc": {"recovery_times_s": [0.1]}}, source="s.toml")
 Traceback (most recent call last):
 ...
-nrotor.errors.InputError: s.toml: mass.targets_kg = -1.0: every target mass must be finite and > 0
+nrotor.io.errors.InputError: s.toml: mass.targets_kg = -1.0: every target mass must be finite and > 0
 """
 
 from __future__ import annotations
@@ -66,8 +66,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
-from ..fields import Section
+from ..io.errors import InputError
+from ..io.fields import Section
 
 __all__ = ["Study", "load_study", "study_from_dict", "LAYOUTS", "OBJECTIVES", "OBJECTIVE_SENSES",
            "TRIMS"]
@@ -284,7 +284,7 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
         unit = ine.which_unit("inertia", "inertia")
         if unit is None:
             raise ine.error("inertia_kg_m2", "required with model = \"given\": [J_xx, J_yy, J_zz]")
-        from ..units import FACTORS
+        from ..io.units import FACTORS
         vec = ine.vector(f"inertia_{unit}", 3)
         if any(v <= 0 for v in vec):
             raise ine.error(f"inertia_{unit}", "every moment of inertia must be > 0", vec)
@@ -380,7 +380,7 @@ def _times(sec: Section, base: str) -> tuple:
     unit = sec.which_unit(base, "time")
     if unit is None:
         raise sec.error(f"{base}_s", "required field is missing")
-    from ..units import FACTORS
+    from ..io.units import FACTORS
     key = f"{base}_{unit}"
     vals = _positive_list(sec, key, "recovery time")
     if len(set(vals)) != len(vals):

@@ -12,8 +12,8 @@ Examples
 --------
 >>> import tempfile, os
 >>> from pathlib import Path
->>> from nrotor.vehicle import load_vehicle
->>> from nrotor.simulation import simulate
+>>> from nrotor.model.vehicle import load_vehicle
+>>> from nrotor.analysis.simulation import simulate
 >>> v = load_vehicle(Path(__file__).resolve().parents[3] / "examples" / "mikrokopter_quad.toml")
 >>> r = simulate(v, "seed-fig7", duration=4.0)
 >>> with tempfile.TemporaryDirectory() as d:
@@ -33,7 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..control.cascade import LOOPS  # noqa: E402
-from ..errors import InputError  # noqa: E402
+from ..io.errors import InputError  # noqa: E402
 
 __all__ = ["plot_steps", "plot_fig7", "plot_result"]
 
@@ -58,7 +58,7 @@ def _save(fig, path) -> str:
 
 
 def plot_steps(result, path, compare=None, title: str | None = None) -> str:
-    """Seed Figs. 5-6 from a ``seed-steps`` :class:`~nrotor.simulation.SimulationResult`; returns the path."""
+    """Seed Figs. 5-6 from a ``seed-steps`` :class:`~nrotor.analysis.simulation.SimulationResult`; returns the path."""
     if not result.runs:
         raise InputError("needs a seed-steps result", field="scenario", value=result.scenario)
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))

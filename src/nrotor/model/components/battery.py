@@ -22,7 +22,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ...io.errors import InputError
 
 CELL_VOLTAGE_V = 3.7  #: nominal LiPo cell voltage, V
 

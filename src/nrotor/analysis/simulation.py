@@ -4,14 +4,14 @@ One ``@njit`` loop runs, per control tick (``dt = 1/487 s``):
 
 1. sensors: gyro low-pass ``H_vel`` on the body rates and a complementary
    filter ``H_ang`` (gyro integration + accelerometer angle) for roll and
-   pitch (:mod:`nrotor.sensors`), with optional seeded Gaussian noise;
+   pitch (:mod:`nrotor.model.sensors`), with optional seeded Gaussian noise;
 2. the five cascaded loops of :mod:`nrotor.control.cascade` (eqs. (26)-(28));
 3. the distributor (seed 000 eq. (14), saturation rule of
-   :func:`nrotor.allocation.distribute`), the ``C_pwm`` map to steady rotor
+   :func:`nrotor.model.allocation.distribute`), the ``C_pwm`` map to steady rotor
    speeds, held for the tick (zero-order hold);
 4. ``substeps`` RK4 steps of the plant -- the full rigid-body model
-   (:func:`nrotor.dynamics.step_full`) or the seed's eqs. (17)-(22)
-   (:func:`nrotor.dynamics.step_seed`), both with the rotor lag (15) inside.
+   (:func:`nrotor.model.dynamics.step_full`) or the seed's eqs. (17)-(22)
+   (:func:`nrotor.model.dynamics.step_seed`), both with the rotor lag (15) inside.
 
 The collective command ``U_T`` is held at the hover value (seed 000 controls
 attitude only; on its rigs the height is fixed).  The accelerometer angle is
@@ -35,9 +35,9 @@ set-point (or the end).
 
 Examples
 --------
->>> from nrotor.vehicle import load_vehicle
+>>> from nrotor.model.vehicle import load_vehicle
 >>> from pathlib import Path
->>> v = load_vehicle(Path(__file__).resolve().parents[2] / "examples" / "mikrokopter_quad.toml")
+>>> v = load_vehicle(Path(__file__).resolve().parents[3] / "examples" / "mikrokopter_quad.toml")
 >>> r = simulate(v, "seed-steps", loops=("roll_angle",))
 >>> 0.15 < r.metrics["roll_angle"].rise_time_s < 0.25
 True
@@ -46,27 +46,27 @@ True
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
-from . import allocation as _alloc
-from . import dynamics as _dyn
-from . import sensors as _sens
-from .allocation import distribute_core
-from .control import cascade as _casc
-from .control import discrete as _disc
-from .control.discrete import refresh_numba_cache
-from .control.cascade import LOOPS, CascadeConfig, cascade_step
-from .control.metrics import StepMetrics, step_metrics
-from .control.plant import vehicle_distributor
-from .dynamics import PlantParams, euler_from_quat, step_full, step_seed
-from .errors import InputError
-from .rotor import RotorModel
-from .sensors import SensorConfig, complementary_step, gyro_lpf_step
+from ..model import allocation as _alloc
+from ..model import dynamics as _dyn
+from ..model import sensors as _sens
+from ..model.allocation import distribute_core
+from ..control import cascade as _casc
+from ..control import discrete as _disc
+from ..control.discrete import refresh_numba_cache
+from ..control.cascade import LOOPS, CascadeConfig, cascade_step
+from ..control.metrics import StepMetrics, step_metrics
+from ..control.plant import vehicle_distributor
+from ..model.dynamics import PlantParams, euler_from_quat, step_full, step_seed
+from ..io.errors import InputError
+from ..model.rotor import RotorModel
+from ..model.sensors import SensorConfig, complementary_step, gyro_lpf_step
 
-__all__ = ["SCENARIOS", "Scenario", "SimulationResult", "sensor_config", "simulate", "scenario_runs"]
+__all__ = ["SCENARIOS", "Scenario", "SimulationResult", "simulate", "scenario_runs"]
 
 SCENARIOS = ("seed-steps", "seed-fig7")
 MODELS = ("full", "seed")
@@ -74,22 +74,6 @@ MODELS = ("full", "seed")
 #: angle step (rad) and rate step (rad/s) of the seed's single-loop tests (§5)
 SEED_ANGLE_STEP = 0.4
 SEED_RATE_STEP = 0.4
-
-
-# ----------------------------------------------------------------------------- sensors
-def sensor_config(vehicle, dt: float = 1.0 / 487.0):
-    """The vehicle's ``[sensors]`` table (:class:`nrotor.sensors.SensorConfig`), checked against ``dt``.
-
-    The filters run at the controller rate; a ``[sensors]`` ``sample_rate_hz``
-    different from ``[control]`` ``sample_rate_hz`` is an error.
-    """
-    sc = SensorConfig.from_vehicle(vehicle)
-    if not vehicle.section("sensors").has_quantity("sample_rate", "frequency"):
-        sc = replace(sc, sample_rate_hz=1.0 / dt)
-    if abs(sc.dt - dt) > 1e-12 * dt:
-        raise InputError(f"sensors must run at the controller rate {1 / dt:g} Hz", file=vehicle.source,
-                         field="sensors.sample_rate_hz", value=sc.sample_rate_hz)
-    return sc
 
 
 # ----------------------------------------------------------------------------- scenarios
@@ -232,7 +216,7 @@ class SimulationResult:
     time_s : ndarray (N,)
         Tick times, s (sample k at ``k dt``, before that tick's command).
     states : ndarray (N, 13 + n) or (N, 12 + n)
-        Plant state at each tick (layout of :mod:`nrotor.dynamics`).
+        Plant state at each tick (layout of :mod:`nrotor.model.dynamics`).
     setpoints : ndarray (N, 5)
         Set-points in :data:`~nrotor.control.cascade.LOOPS` order (rad/s, rad).
     rotor_speeds_rad_per_s : ndarray (N, n)
@@ -395,7 +379,7 @@ def simulate(vehicle, scenario: str = "seed-steps", model: str = "full", duratio
     rm = RotorModel.from_vehicle(vehicle) if rotor_model is None else rotor_model
     cfg = CascadeConfig.from_vehicle(vehicle) if controller is None else controller
     dt = cfg.dt
-    sens = sensor_config(vehicle, dt)
+    sens = SensorConfig.from_vehicle(vehicle, dt)
     pp, D, w_h, u_t = _plant_setup(vehicle, rm)
     P = pp.arrays()
     gains, coef, scale = cfg.packed()

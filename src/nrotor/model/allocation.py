@@ -22,7 +22,7 @@ factor (0 failed .. 1 healthy; Du et al. 2015) scales its column.
 
 Examples
 --------
->>> from nrotor.vehicle import Vehicle
+>>> from nrotor.model.vehicle import Vehicle
 >>> v = Vehicle.star(4, 0.25, 1.0, [0.01, 0.01, 0.02])
 >>> effectiveness_matrix(v, 0.02).round(3) + 0.0   # + 0.0 drops signed zeros
 array([[ 1.  ,  1.  ,  1.  ,  1.  ],
@@ -40,7 +40,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .errors import InputError
+from ..io.errors import InputError
 
 __all__ = ["wrench_matrix", "effectiveness_matrix", "effectiveness_from_geometry",
            "star_distributor", "general_distributor", "distribute", "distribute_core"]
@@ -81,7 +81,7 @@ def effectiveness_from_geometry(positions_m, axes, spins, k_mu_m, efficiency=Non
 
 
 def effectiveness_matrix(vehicle, k_mu_m: float | Sequence[float]) -> np.ndarray:
-    """Seed 002 eq. (17) ``B_f`` (4 x n) for a :class:`~nrotor.vehicle.Vehicle`.
+    """Seed 002 eq. (17) ``B_f`` (4 x n) for a :class:`~nrotor.model.vehicle.Vehicle`.
 
     Columns follow the vehicle's rotor numbering and include each rotor's
     efficiency factor.
@@ -139,7 +139,7 @@ def general_distributor(B_f: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
 
     Examples
     --------
-    >>> from nrotor.vehicle import Vehicle
+    >>> from nrotor.model.vehicle import Vehicle
     >>> v = Vehicle.star(4, 0.25, 1.0, [0.01, 0.01, 0.02])
     >>> D = general_distributor(effectiveness_matrix(v, 0.02))
     >>> (D * [4, 2 * 0.25, 2 * 0.25, 4 * 0.02]).round(6) + 0.0   # undo the column factors

@@ -25,7 +25,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ...io.errors import InputError
 
 V_PER_RPM_TO_SI = 60.0 / (2.0 * math.pi)  #: 9.549...: K_e [V/rpm] * this = K_e [V s/rad]
 ROTOR_MASS_FRACTION = 0.4                 #: share of motor mass in the rotating bell (estimate)

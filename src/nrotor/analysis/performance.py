@@ -2,12 +2,12 @@
 
 The method is the practical performance evaluation of Shi, Dai, Zhang & Quan
 2017 (IEEE/ASME TMECH 22(3), the method behind flyeval.com) that seed 002
-cites as Ref. [5]; the array core is :mod:`nrotor.performance_vec` (read its
+cites as Ref. [5]; the array core is :mod:`nrotor.analysis.performance_vec` (read its
 docstring for the current/voltage chain and the battery-sag model).
 
 What is computed, and the modelling choices
 -------------------------------------------
-* **Hover.** Rotor thrusts from :func:`nrotor.trim.hover_trim` on the seed 002
+* **Hover.** Rotor thrusts from :func:`nrotor.model.trim.hover_trim` on the seed 002
   eq. (17) matrix ``B_f`` (``k_mu = c_M / c_T`` at the hover speed); for star
   layouts every rotor carries ``W / n``.  Per rotor: speed, torque, motor
   current ``M/K_t + I_0``, motor voltage ``K_e w + I_m R_m``, throttle
@@ -67,15 +67,15 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from .allocation import effectiveness_matrix
-from .components import components_from_vehicle
-from .components.atmosphere import isa_temperature_k
-from .components.propeller import TablePropeller
-from .errors import InputError
+from ..model.allocation import effectiveness_matrix
+from ..model.components import components_from_vehicle
+from ..model.components.atmosphere import isa_temperature_k
+from ..model.components.propeller import TablePropeller
+from ..io.errors import InputError
 from .performance_vec import battery_point, motor_point, uniform_throttle_point
-from .trim import TRIM_METHODS, hover_trim
-from .units import G0
-from .vehicle import Vehicle, load_vehicle
+from ..model.trim import TRIM_METHODS, hover_trim
+from ..io.units import G0
+from ..model.vehicle import Vehicle, load_vehicle
 
 __all__ = ["evaluate", "Evaluation", "HoverPoint", "ThrottlePoint", "ForwardFlight", "PowerTrain",
            "TIP_MACH_LIMIT"]
@@ -182,7 +182,7 @@ class PowerTrain:
         return w, ct, cm
 
     def at_throttle(self, sigma, n_rotors, battery_sag=True) -> dict:
-        """:func:`~nrotor.performance_vec.uniform_throttle_point` with this power train."""
+        """:func:`~nrotor.analysis.performance_vec.uniform_throttle_point` with this power train."""
         m, b = self.motor, self.battery
         ct, cm = self.propeller.coefficients(np.asarray(self._start_omega()), self.rho)
         args = lambda ct, cm: (sigma, n_rotors, ct, cm, m.k_e, m.no_load_current_a,  # noqa: E731
@@ -393,7 +393,7 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         Throttle in (0, 1] for payload, tilt and speed limits; default the file's
         ``performance.throttle_limit`` or 0.8.
     trim : str, optional
-        Hover trim method (:data:`nrotor.trim.TRIM_METHODS`); default the file's
+        Hover trim method (:data:`nrotor.model.trim.TRIM_METHODS`); default the file's
         ``performance.trim`` or ``least_squares``.
     battery_sag : bool
         ESC input voltage ``U_b - R_b I_b`` (True) or ``U_b``.
@@ -405,7 +405,7 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         Grid size of the forward-flight sweep.
     doc_tr_s, doc_steps : float, int, optional
         When ``doc_tr_s`` is given, also the degree of controllability of the
-        seed 002 linear model (:func:`nrotor.linear.seed002_model_from_vehicle`,
+        seed 002 linear model (:func:`nrotor.model.linear.seed002_model_from_vehicle`,
         :func:`nrotor.controllability.doc`) within ``doc_tr_s`` seconds,
         continuous-time (``doc_steps=None``) or with ``doc_steps`` steps.
 
@@ -500,11 +500,12 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         warnings.append(f"propeller tip speed at full throttle is Mach {full.tip_mach:.3f} > {TIP_MACH_LIMIT}")
     # control authority: ACAI of the hover requirement with the full-throttle thrust box (Du et al.
     # 2015), and optionally the DOC of the seed 002 linear model
-    from .controllability import acai, doc
+    from ..controllability import acai
+    from ..controllability import doc
     acai_n = acai(B_f, 0.0, full.thrust_n, [W, 0.0, 0.0, 0.0])
     doc_out = None
     if doc_tr_s is not None:
-        from .linear import seed002_model_from_vehicle
+        from ..model.linear import seed002_model_from_vehicle
         r = doc(*seed002_model_from_vehicle(vehicle, trim), float(doc_tr_s), steps=doc_steps)
         doc_out = {"t_r_s": float(doc_tr_s), "steps": doc_steps, "value": r.value, "lower": r.lower,
                    "upper": r.upper}

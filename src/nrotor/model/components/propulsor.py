@@ -45,7 +45,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import InputError
+from ...io.errors import InputError
 from .esc import ESC, esc_input_current, esc_throttle
 from .motor import Motor, motor_current, motor_voltage
 from .propeller import Propeller, TablePropeller
@@ -221,7 +221,7 @@ class Propulsor:
 
     Examples
     --------
-    >>> from nrotor.components import BladeElementPropeller, Motor
+    >>> from nrotor.model.components import BladeElementPropeller, Motor
     >>> prop = BladeElementPropeller(diameter_m=0.254, pitch_m=0.1143, mass_kg=0.012)
     >>> mot = Motor(890 * math.pi / 30, 0.5, 10.0, 0.101, 0.055, 0.028, 19.0)
     >>> p = Propulsor(prop, mot, battery_voltage_v=12.0)

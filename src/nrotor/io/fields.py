@@ -14,7 +14,7 @@ Examples
 >>> Section({"arm_length": 1.0}, file="q.toml", path="frame").quantity("arm_length", "length")
 Traceback (most recent call last):
 ...
-nrotor.errors.InputError: q.toml: frame.arm_length = 1.0: missing unit: write arm_length_m, arm_length_cm, arm_length_mm or arm_length_in
+nrotor.io.errors.InputError: q.toml: frame.arm_length = 1.0: missing unit: write arm_length_m, arm_length_cm, arm_length_mm or arm_length_in
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Seed 000 prints its simulated 0.4 rad angle step (rise time 0.196 s, overshoot
 9.2 %) but not the rotor time constant ``tau``, the ``C_pwm`` gain, or the
 units of Table 2.  :func:`identify` adjusts a chosen set of these so that the
-closed-loop nonlinear simulation (:func:`nrotor.simulation.simulate`, the
+closed-loop nonlinear simulation (:func:`nrotor.analysis.simulation.simulate`, the
 ``seed-steps`` angle test) reproduces target metrics, with
 ``scipy.optimize.least_squares`` on the logarithms of the parameters and
 relative residuals ``(achieved - target) / target``.
@@ -27,8 +27,8 @@ targets can pin down.
 Examples
 --------
 >>> from pathlib import Path
->>> from nrotor.vehicle import load_vehicle
->>> v = load_vehicle(Path(__file__).resolve().parents[2] / "examples" / "mikrokopter_quad.toml")
+>>> from nrotor.model.vehicle import load_vehicle
+>>> v = load_vehicle(Path(__file__).resolve().parents[3] / "examples" / "mikrokopter_quad.toml")
 >>> r = identify(v, {"rise_time_s": 0.196, "overshoot_pct": 9.2}, max_nfev=30)
 >>> r.success, abs(r.achieved["rise_time_s"] - 0.196) < 0.003
 (True, True)
@@ -42,9 +42,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import least_squares
 
-from .control.cascade import CascadeConfig
-from .errors import InputError
-from .rotor import RotorModel
+from ..control.cascade import CascadeConfig
+from ..io.errors import InputError
+from ..model.rotor import RotorModel
 
 __all__ = ["UNKNOWNS", "IdentificationResult", "identify", "step_response_metrics"]
 
@@ -108,7 +108,7 @@ def step_response_metrics(vehicle, params: dict | None = None, loop: str = "roll
                           interpolate: bool = False, rotor_model: RotorModel | None = None,
                           controller: CascadeConfig | None = None):
     """Metrics of one ``seed-steps`` loop test with some parameters replaced (``params``: see UNKNOWNS)."""
-    from .control.metrics import step_metrics
+    from ..control.metrics import step_metrics
     from .simulation import simulate
     rm = RotorModel.from_vehicle(vehicle) if rotor_model is None else rotor_model
     cfg = CascadeConfig.from_vehicle(vehicle) if controller is None else controller

@@ -37,7 +37,7 @@ with ``T_i = e_i c_t Omega_i |Omega_i|`` and ``Q_i = e_i c_q Omega_i |Omega_i|``
 A rotor spinning anticlockwise seen from above (``w = +1``) has its angular
 velocity along ``a_i`` (up), so its momentum is ``+J_r Omega a_i``; the drag
 torque on the body is opposite to the spin.  ``Omega_cmd`` is the output of the
-C_pwm map (:meth:`nrotor.rotor.RotorModel.omega_steady`), applied upstream.
+C_pwm map (:meth:`nrotor.model.rotor.RotorModel.omega_steady`), applied upstream.
 
 Seed form, state ``x_seed`` (12 + n)
 ------------------------------------
@@ -48,7 +48,7 @@ inertia, the seed's gyroscopic terms ``+-J_r rate Omega_r`` with
 ``J_r dOmega_r/dt`` in yaw -- with three documented changes:
 
 1. roll moment ``-l sum T_i sin(phi_i)`` (the seed prints ``+``; ours follows
-   our frame, seed 002 eq. (17); see :func:`nrotor.allocation.star_distributor`);
+   our frame, seed 002 eq. (17); see :func:`nrotor.model.allocation.star_distributor`);
    written as ``M_x = -sum y_i T_i``, ``M_y = sum x_i T_i``, which is eq. (17)-(18)
    for a star and also covers other flat layouts;
 2. yaw moment ``sum_i w_i Q_i = C_QT sum (-1)^i T^i`` without the extra ``l`` of
@@ -66,8 +66,8 @@ states between the two forms.
 
 Examples
 --------
->>> from nrotor.vehicle import Vehicle
->>> from nrotor.rotor import RotorModel
+>>> from nrotor.model.vehicle import Vehicle
+>>> from nrotor.model.rotor import RotorModel
 >>> v = Vehicle.star(4, 0.245, 0.855, [0.01, 0.01, 0.02])
 >>> r = RotorModel(radius_m=0.126, thrust_coefficient=0.0158, torque_coefficient=0.0018)
 >>> pp = PlantParams.from_vehicle(v, r)
@@ -86,7 +86,7 @@ from typing import Callable
 import numpy as np
 from numba import njit
 
-from .errors import InputError
+from ..io.errors import InputError
 
 __all__ = [
     "PlantParams", "rhs_full", "rhs_seed", "step_full", "step_seed", "simulate_open_loop",
@@ -100,8 +100,8 @@ __all__ = [
 class PlantParams:
     """Physical parameters of the plant (see the module docstring for units and frames).
 
-    Build with :meth:`from_vehicle` (a :class:`~nrotor.vehicle.Vehicle` and a
-    :class:`~nrotor.rotor.RotorModel`) or :meth:`from_arrays`; pass
+    Build with :meth:`from_vehicle` (a :class:`~nrotor.model.vehicle.Vehicle` and a
+    :class:`~nrotor.model.rotor.RotorModel`) or :meth:`from_arrays`; pass
     :meth:`arrays` to the jitted functions.
     """
 

@@ -19,7 +19,7 @@ picks one:
     rotors.
 ``equal_thrust``
     ``f = t 1``; valid only where equal thrusts produce no moment, otherwise
-    :class:`~nrotor.errors.InputError`.
+    :class:`~nrotor.io.errors.InputError`.
 ``equal_throttle``
     Every rotor at the same throttle ``sigma``; needs each rotor's
     thrust-versus-throttle map (``thrust_at_throttle``).  With identical
@@ -28,15 +28,15 @@ picks one:
     thrusts.  Raises when the resulting thrusts leave a moment, or when no
     throttle in [0, 1] lifts the weight.
 
-Any method raises :class:`~nrotor.errors.InputError` when no non-negative trim
+Any method raises :class:`~nrotor.io.errors.InputError` when no non-negative trim
 exists at all (a linear-programming feasibility check,
 ``scipy.optimize.linprog``), and when its own answer has a negative thrust.
 
 Examples
 --------
 >>> import numpy as np
->>> from nrotor.vehicle import Vehicle
->>> from nrotor.allocation import effectiveness_matrix
+>>> from nrotor.model.vehicle import Vehicle
+>>> from nrotor.model.allocation import effectiveness_matrix
 >>> v = Vehicle.star(4, 0.25, 1.0, [0.01, 0.01, 0.02])
 >>> t = hover_trim(effectiveness_matrix(v, 0.02), 9.80665)
 >>> t.method, t.thrusts_n.round(4).tolist()
@@ -51,7 +51,7 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy.optimize import brentq, linprog
 
-from .errors import InputError
+from ..io.errors import InputError
 
 __all__ = ["HoverTrim", "hover_trim", "TRIM_METHODS", "nonnegative_trim_exists"]
 
@@ -175,8 +175,8 @@ def hover_trim(B_f: np.ndarray, weight_n: float, method: str = "least_squares", 
     Seed 002's coaxial hexacopter: a quad around a coaxial centre pair; the
     minimum-norm trim equals the equal-thrust one (one sixth of the weight each):
 
-    >>> from nrotor.vehicle import Vehicle, star_with_centre_pair_rotors
-    >>> from nrotor.allocation import effectiveness_matrix
+    >>> from nrotor.model.vehicle import Vehicle, star_with_centre_pair_rotors
+    >>> from nrotor.model.allocation import effectiveness_matrix
     >>> v = Vehicle.from_rotors(star_with_centre_pair_rotors(4, 0.5), 10.0, [1, 1, 2])
     >>> B = effectiveness_matrix(v, 0.03)
     >>> hover_trim(B, 60.0).thrusts_n.round(9).tolist()

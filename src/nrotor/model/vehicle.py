@@ -40,8 +40,8 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from .errors import InputError
-from .fields import Section
+from ..io.errors import InputError
+from ..io.fields import Section
 
 __all__ = [
     "Rotor", "Part", "MassProperties", "Vehicle", "load_vehicle",

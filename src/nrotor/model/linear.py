@@ -37,8 +37,8 @@ removed by shifting the box: ``u = f - f_ss in [-f_ss, T_max - f_ss]``.
 Examples
 --------
 >>> import numpy as np
->>> from nrotor.allocation import effectiveness_matrix
->>> from nrotor.vehicle import Vehicle
+>>> from nrotor.model.allocation import effectiveness_matrix
+>>> from nrotor.model.vehicle import Vehicle
 >>> v = Vehicle.star(4, 0.25, 1.0, [0.01, 0.01, 0.02])
 >>> m = seed002_model(effectiveness_matrix(v, 0.02), 1.0, [0.01, 0.01, 0.02],
 ...                   a_f=-20.0, b_sigma=50.0, sigma_ss=0.5)
@@ -55,10 +55,10 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import InputError
-from .units import G0
+from ..io.errors import InputError
+from ..io.units import G0
 
-__all__ = ["LinearModel", "seed002_model", "thrust_model", "seed002_model_from_vehicle",
+__all__ = ["LinearModel", "linear_model", "seed002_model", "thrust_model", "seed002_model_from_vehicle",
            "thrust_model_from_vehicle", "BASE_STATES"]
 
 #: the 8 rigid-body states shared by both models (seed 002 eq. (21))
@@ -210,7 +210,7 @@ def thrust_model(B_f: np.ndarray, mass_kg: float, inertia_diag: Sequence[float],
     t_max : float or (n,)
         Maximum thrust of each rotor, N.
     f_ss : (n,), optional
-        Hover thrusts; default :func:`nrotor.trim.hover_trim` with ``trim``.
+        Hover thrusts; default :func:`nrotor.model.trim.hover_trim` with ``trim``.
     trim : str
         Trim method when ``f_ss`` is not given.
 
@@ -222,8 +222,8 @@ def thrust_model(B_f: np.ndarray, mass_kg: float, inertia_diag: Sequence[float],
 
     Examples
     --------
-    >>> from nrotor.allocation import effectiveness_matrix
-    >>> from nrotor.vehicle import Vehicle
+    >>> from nrotor.model.allocation import effectiveness_matrix
+    >>> from nrotor.model.vehicle import Vehicle
     >>> v = Vehicle.star(4, 0.25, 1.0, [0.01, 0.01, 0.02])
     >>> m = thrust_model(effectiveness_matrix(v, 0.02), 1.0, [0.01, 0.01, 0.02], t_max=6.0)
     >>> m.u_min.round(4).tolist(), m.u_max.round(4).tolist()
@@ -281,9 +281,9 @@ def seed002_model_from_vehicle(vehicle, trim: str = "least_squares") -> LinearMo
     model at the air density of ``[environment]`` (seed 002 uses 1.293 kg/m^3:
     set ``density_kg_per_m3 = 1.293`` to reproduce it), ``k_mu = c_M / c_T``
     (eq. (19), at the equal-share hover speed), ``B_f`` (eq. (17)), the hover
-    thrusts ``f_ss`` (eq. (6), :func:`nrotor.trim.hover_trim` with ``trim``),
+    thrusts ``f_ss`` (eq. (6), :func:`nrotor.model.trim.hover_trim` with ``trim``),
     and for each rotor the steady state (eqs. (11), (16)) and linearisation
-    (eq. (15)) of the propulsor (A1) (:class:`nrotor.components.Propulsor`;
+    (eq. (15)) of the propulsor (A1) (:class:`nrotor.model.components.Propulsor`;
     ``J_i`` = motor rotor + propeller inertia).  All rotors use the file's one
     propeller/motor/ESC.
 
@@ -310,3 +310,27 @@ def thrust_model_from_vehicle(vehicle, trim: str = "least_squares") -> LinearMod
         raise InputError(f"cannot hover: hover thrust {f_ss.max():.4g} N > full-throttle thrust "
                          f"{t_max:.4g} N", file=vehicle.source, field="mass")
     return thrust_model(B_f, vehicle.mass_kg, np.diag(vehicle.inertia_kg_m2), t_max, f_ss)
+
+
+def linear_model(vehicle, kind: str = "seed002", trim: str = "least_squares") -> LinearModel:
+    """The linear model of a vehicle about hover: seed 002 eqs. (20)-(22) or the thrust-input form.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        With propeller, motor and battery (the propulsor parameters of seed 002 eq. (15)).
+    kind : {"seed002", "thrust"}
+        ``"seed002"``: :func:`seed002_model_from_vehicle` (throttle inputs, thrust states);
+        ``"thrust"``: :func:`thrust_model_from_vehicle` (rotor thrusts as inputs, 8 states).
+    trim : str
+        Hover trim method (:data:`nrotor.model.trim.TRIM_METHODS`).
+
+    Returns
+    -------
+    LinearModel
+    """
+    if kind == "seed002":
+        return seed002_model_from_vehicle(vehicle, trim)
+    if kind == "thrust":
+        return thrust_model_from_vehicle(vehicle, trim)
+    raise InputError("must be 'seed002' or 'thrust'", field="kind", value=kind)

@@ -38,14 +38,14 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import control
 import numpy as np
 from numba import njit
 
-from .errors import InputError
-from .fields import Section
+from ..io.errors import InputError
+from ..io.fields import Section
 
 __all__ = [
     "SEED_SAMPLE_RATE_HZ", "lpf_alpha", "complementary_gain", "gyro_lpf_step", "complementary_step",
@@ -302,8 +302,21 @@ class SensorConfig:
                    seed)
 
     @classmethod
-    def from_vehicle(cls, vehicle) -> "SensorConfig":
-        return cls.from_section(vehicle.section("sensors"))
+    def from_vehicle(cls, vehicle, dt: float | None = None) -> "SensorConfig":
+        """The vehicle's ``[sensors]`` table; with ``dt``, run at the controller rate ``1/dt``.
+
+        The filters run at the controller rate: a ``[sensors]`` ``sample_rate_hz`` different from
+        ``1/dt`` is an error; without one the table takes ``1/dt``.
+        """
+        sc = cls.from_section(vehicle.section("sensors"))
+        if dt is None:
+            return sc
+        if not vehicle.section("sensors").has_quantity("sample_rate", "frequency"):
+            sc = replace(sc, sample_rate_hz=1.0 / dt)
+        if abs(sc.dt - dt) > 1e-12 * dt:
+            raise InputError(f"sensors must run at the controller rate {1 / dt:g} Hz", file=vehicle.source,
+                             field="sensors.sample_rate_hz", value=sc.sample_rate_hz)
+        return sc
 
     @property
     def dt(self) -> float:

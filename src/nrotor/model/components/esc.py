@@ -7,7 +7,7 @@ With a series resistance :math:`R_e` carrying the motor current, the throttle ne
 .. math:: σ = \\frac{U_m + i_m R_e}{U_b}
 
 and the ESC draws :math:`i_e = σ i_m` from the battery (power balance of the PWM average).
-Seed 002's propulsor model (A1) has no ESC resistance (R_e = 0); see :mod:`nrotor.components.propulsor`.
+Seed 002's propulsor model (A1) has no ESC resistance (R_e = 0); see :mod:`nrotor.model.components.propulsor`.
 
 Examples
 --------
@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ...io.errors import InputError
 
 
 def esc_throttle(motor_voltage_v, motor_current_a, esc_resistance_ohm, battery_voltage_v):

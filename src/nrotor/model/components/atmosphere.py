@@ -29,8 +29,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InputError
-from ..units import G0
+from ...io.errors import InputError
+from ...io.units import G0
 
 P0_PA = 101325.0          #: ISA sea-level pressure, Pa
 T0_K = 288.15             #: ISA sea-level temperature, K

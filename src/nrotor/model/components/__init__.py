@@ -6,7 +6,7 @@ frozen dataclass wrapper with SI fields, ``from_section(section)`` for the vehic
 
 Examples
 --------
->>> from nrotor.components import air_density, eq8_coefficients
+>>> from nrotor.model.components import air_density, eq8_coefficients
 >>> ct, cm = eq8_coefficients(0.254, 0.1143, 2, air_density(0.0))
 >>> f"{ct:.3e}"
 '1.271e-05'

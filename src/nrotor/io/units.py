@@ -2,7 +2,7 @@
 
 Inside nrotor everything is SI: m, kg, s, N, N m, rad, rad/s, V, A, ohm, C.
 File fields carry their unit as a suffix (``diameter_in``, ``kv_rpm_per_v``,
-``capacity_mah``); :mod:`nrotor.fields` reads them through the tables below and
+``capacity_mah``); :mod:`nrotor.io.fields` reads them through the tables below and
 converts exactly once.
 
 Examples

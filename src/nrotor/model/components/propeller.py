@@ -35,8 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
-from ..units import INCH
+from ...io.errors import InputError
+from ...io.units import INCH
 from .propeller_data import PropellerTable, read_propeller_table
 
 TWO_PI = 2.0 * math.pi
@@ -396,7 +396,7 @@ class BladeElementPropeller(Propeller):
 
 @dataclass(frozen=True)
 class TablePropeller(Propeller):
-    """Propeller from a measured/computed :class:`~nrotor.components.propeller_data.PropellerTable`.
+    """Propeller from a measured/computed :class:`~nrotor.model.components.propeller_data.PropellerTable`.
 
     C_T, C_P are interpolated in rpm (and J for APC); see the table's out-of-range policy.
     """

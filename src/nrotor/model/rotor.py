@@ -69,8 +69,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .errors import InputError
-from .fields import Section
+from ..io.errors import InputError
+from ..io.fields import Section
 
 __all__ = ["RotorModel", "DEFAULT_AIR_DENSITY", "DEFAULT_GRAVITY"]
 
@@ -80,7 +80,7 @@ DEFAULT_GRAVITY = 9.81        #: m/s^2, seed 000 uses g without a value; 9.81 is
 MODELS = ("constant", "blade_element")
 INFLOWS = ("hover", "momentum")
 
-#: fields of the ``[rotor]`` table (bases; unit suffixes are added by :class:`~nrotor.fields.Section`)
+#: fields of the ``[rotor]`` table (bases; unit suffixes are added by :class:`~nrotor.io.fields.Section`)
 ROTOR_FIELDS = (
     "radius", "diameter", "model", "inflow",
     "thrust_coefficient", "torque_coefficient", "c_t", "c_q",
@@ -217,7 +217,7 @@ class RotorModel:
         >>> RotorModel.from_section(Section({"radius_m": 0.1, "c_t": 1e-5}, "q.toml", "rotor"))
         Traceback (most recent call last):
         ...
-        nrotor.errors.InputError: q.toml: rotor.c_t = 1e-05: missing unit: write c_t_n_per_rad2_s2
+        nrotor.io.errors.InputError: q.toml: rotor.c_t = 1e-05: missing unit: write c_t_n_per_rad2_s2
         """
         s = section
         s.reject_unknown(ROTOR_FIELDS)
@@ -279,7 +279,7 @@ class RotorModel:
     @classmethod
     def from_vehicle(cls, vehicle) -> "RotorModel":
         """The vehicle's ``[rotor]`` table, with ``[environment]`` density (ISA, as
-        :class:`~nrotor.components.atmosphere.Atmosphere`) and gravity.
+        :class:`~nrotor.model.components.atmosphere.Atmosphere`) and gravity.
 
         The hover thrust of eq. (8) is ``m g / n`` with the vehicle's total mass and
         rotor count; the radius may also come from ``[propeller]``.

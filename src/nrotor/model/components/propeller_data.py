@@ -10,7 +10,7 @@ Two formats, both in the UIUC non-dimensional convention
   2014 files, 14 in the 2020 files).  Rows where APC printed ``-NaN`` (the solver did not converge; e.g.
   line 896 of ``PER3_9x45MR.dat``) are skipped and counted in :attr:`PropellerTable.skipped_rows`.
 
-Any other malformed content raises :class:`~nrotor.errors.InputError` naming the file, the line and the
+Any other malformed content raises :class:`~nrotor.io.errors.InputError` naming the file, the line and the
 rule.  The result is a :class:`PropellerTable`: ``C_T`` and ``C_P`` on an rpm × J grid, with
 :meth:`PropellerTable.ct_cp` interpolating bilinearly (linear in rpm, linear in J).
 
@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ...io.errors import InputError
 
 _SIZE = re.compile(r"(\d+(?:\.\d+)?)x(\d+(?:\.\d+)?)")
 _RPM_LINE = re.compile(r"^\s*PROP\s+RPM\s*=\s*(\S+)\s*$")

@@ -3,7 +3,7 @@
 Every function takes numpy arrays (one element per design, broadcast
 together) and returns arrays; there is no Python loop over designs, so
 100,000 designs evaluate in milliseconds.  Inputs are SI.  The object API in
-:mod:`nrotor.performance` calls these functions.
+:mod:`nrotor.analysis.performance` calls these functions.
 
 The chain (per rotor, propeller constants ``c_T``, ``c_M`` of seed 002 eq. (7)):
 
@@ -49,8 +49,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .errors import InputError
-from .units import G0
+from ..io.errors import InputError
+from ..io.units import G0
 
 __all__ = ["motor_point", "battery_point", "uniform_throttle_point", "hover_point", "evaluate_designs",
            "DesignResults"]
