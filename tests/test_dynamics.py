@@ -269,7 +269,7 @@ def test_from_vehicle_uses_rotor_model():
     c_t, c_q = r.dimensional()
     assert np.all(pp.c_t == c_t) and np.all(pp.c_q == c_q) and np.all(pp.tau == 0.03)
     assert pp.J_r == 2e-5 and pp.arm == pytest.approx(0.3) and pp.n_rotors == 6
-    assert len(pp.arrays()) == 13
+    assert len(pp.arrays()) == 15
     assert pp.inertia_inv @ pp.inertia == pytest.approx(np.eye(3))
     assert set(pp.to_dict()) >= {"mass", "c_t", "tau"}
 

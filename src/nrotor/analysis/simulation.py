@@ -53,6 +53,7 @@ from numba import njit
 
 from ..model import allocation as _alloc
 from ..model import dynamics as _dyn
+from ..model import propulsion as _prop
 from ..model import sensors as _sens
 from ..model.allocation import distribute_core
 from ..control import cascade as _casc
@@ -63,6 +64,7 @@ from ..control.metrics import StepMetrics, step_metrics
 from ..control.plant import vehicle_distributor
 from ..model.dynamics import PlantParams, euler_from_quat, step_full, step_seed
 from ..io.errors import InputError
+from ..model.propulsion import rotor_model_for
 from ..model.rotor import RotorModel
 from ..model.sensors import SensorConfig, complementary_step, gyro_lpf_step
 
@@ -127,7 +129,7 @@ def _reference_table(sc: Scenario, n_ticks: int, dt: float) -> np.ndarray:
 # ----------------------------------------------------------------------------- jitted loop
 @njit(cache=True)
 def _run(model, x0, n_ticks, substeps, dt, P, D, u_min, u_max, gain, offset, u_t,
-         gains, coef, scale, ref, angle_closed, alpha, comp_k, noise):
+         gains, coef, scale, ref, angle_closed, alpha, comp_k, noise, curve_thrust, curve_throttle):
     n = D.shape[0]
     nx = x0.shape[0]
     xs = np.empty((n_ticks, nx))
@@ -180,9 +182,14 @@ def _run(model, x0, n_ticks, substeps, dt, P, D, u_min, u_max, gain, offset, u_t
         U[3] = out[2]
         u = distribute_core(U, D, u_min, u_max)
         omega_cmd = np.empty(n)
-        for i in range(n):
-            w = offset + gain * u[i]
-            omega_cmd[i] = w if w > 0.0 else 0.0
+        if P[13] == 1:
+            # parts-based rotors: thrust commands -> throttles by the inverse static thrust curve
+            for i in range(n):
+                omega_cmd[i] = np.interp(u[i], curve_thrust, curve_throttle)
+        else:
+            for i in range(n):
+                w = offset + gain * u[i]
+                omega_cmd[i] = w if w > 0.0 else 0.0
         for k in range(3):
             sig[it, k] = rates[k]
             sig[it, 3 + k] = ang[k]
@@ -201,8 +208,8 @@ def _run(model, x0, n_ticks, substeps, dt, P, D, u_min, u_max, gain, offset, u_t
 
 
 # numba caches _run keyed on this file only; it inlines the plant, sensors, distributor and controller
-refresh_numba_cache(_run, [__file__, _dyn.__file__, _sens.__file__, _alloc.__file__, _casc.__file__,
-                           _disc.__file__])
+refresh_numba_cache(_run, [__file__, _dyn.__file__, _prop.__file__, _sens.__file__, _alloc.__file__,
+                           _casc.__file__, _disc.__file__])
 
 
 # ----------------------------------------------------------------------------- results
@@ -325,10 +332,15 @@ def _plant_setup(vehicle, rotor_model):
     u_rotor = float(rotor_model.command_for_omega(w_h))
     d0 = D[:, 0]
     u_t = float(u_rotor * np.sum(d0) / np.sum(d0 * d0))
-    if not (rotor_model.pwm_min < u_rotor < rotor_model.pwm_max):
+    lo, hi = rotor_model.command_min, rotor_model.command_max
+    if not (lo < u_rotor < hi):
+        if rotor_model.kind == "propulsor":
+            raise InputError(f"hover needs {u_rotor:.4g} N per rotor, above the full-throttle thrust {hi:.4g} N: "
+                             "the vehicle cannot hover on these parts", file=vehicle.source, field="propeller",
+                             value=hi)
         raise InputError(f"hover needs rotor command {u_rotor:.4g}, outside [pwm_min, pwm_max] = "
-                         f"[{rotor_model.pwm_min:g}, {rotor_model.pwm_max:g}]: the vehicle cannot hover",
-                         file=vehicle.source, field="rotor.pwm_max", value=rotor_model.pwm_max)
+                         f"[{lo:g}, {hi:g}]: the vehicle cannot hover",
+                         file=vehicle.source, field="rotor.pwm_max", value=hi)
     return pp, D, w_h, u_t
 
 
@@ -340,7 +352,10 @@ def simulate(vehicle, scenario: str = "seed-steps", model: str = "full", duratio
     Parameters
     ----------
     vehicle : Vehicle
-        With ``[rotor]`` (and optionally ``[control]``, ``[sensors]``) tables.
+        With a ``[rotor]`` table (seed-000 constants) or the parts (``[propeller]``, ``[motor]``,
+        ``[battery]``, optionally ``[esc]``: rotor dynamics of :mod:`nrotor.model.propulsion`), and
+        optionally ``[control]`` (without gains there, :func:`nrotor.analysis.tuning.tune` designs them)
+        and ``[sensors]``.
     scenario : {"seed-steps", "seed-fig7"}
     model : {"full", "seed"}
         Full rigid-body model or seed 000 eqs. (17)-(22).
@@ -349,7 +364,7 @@ def simulate(vehicle, scenario: str = "seed-steps", model: str = "full", duratio
     seed : int, optional
         Seed of the sensor-noise generator (noise only if ``[sensors]`` sets it).
     rotor_model, controller : optional
-        Override the vehicle's ``[rotor]`` / ``[control]`` tables.
+        Override the vehicle's rotor model (``RotorModel`` or ``PropulsorRotor``) / controller.
     substeps : int
         RK4 steps per 1/487 s control tick.
     loops : sequence of str, optional
@@ -376,16 +391,26 @@ def simulate(vehicle, scenario: str = "seed-steps", model: str = "full", duratio
         if unknown:
             raise InputError("unknown loop; choose from " + ", ".join(LOOPS), field="loops", value=unknown)
         runs = [r for r in runs if r.name in loops or scenario_name != "seed-steps"]
-    rm = RotorModel.from_vehicle(vehicle) if rotor_model is None else rotor_model
-    cfg = CascadeConfig.from_vehicle(vehicle) if controller is None else controller
+    rm = rotor_model_for(vehicle) if rotor_model is None else rotor_model
+    if controller is None:
+        from .tuning import controller_for
+        cfg = controller_for(vehicle, rm)
+    else:
+        cfg = controller
     dt = cfg.dt
     sens = SensorConfig.from_vehicle(vehicle, dt)
     pp, D, w_h, u_t = _plant_setup(vehicle, rm)
     P = pp.arrays()
     gains, coef, scale = cfg.packed()
     rng = np.random.default_rng(sens.seed if seed is None else seed)
-    u_min = float(rm.pwm_min)
-    u_max = float(rm.pwm_max) if math.isfinite(rm.pwm_max) else 1e300
+    u_min = float(rm.command_min)
+    u_max = float(rm.command_max) if math.isfinite(rm.command_max) else 1e300
+    if rm.kind == "propulsor":
+        gain_rad, offset_rad = 0.0, 0.0
+        curve_t, curve_s = rm.curve_thrust_n, rm.curve_throttle
+    else:
+        gain_rad, offset_rad = float(rm.pwm_gain_rad_per_s), float(rm.pwm_offset_rad_per_s)
+        curve_t, curve_s = np.zeros(2), np.zeros(2)
     n = vehicle.n_rotors
     results = {}
     for sc in runs:
@@ -405,8 +430,8 @@ def simulate(vehicle, scenario: str = "seed-steps", model: str = "full", duratio
             x0 = np.zeros(12 + n)
             x0[12:] = w_h
         xs, sig, ucmd = _run(0 if model == "full" else 1, x0, n_ticks, substeps, dt, P, D, u_min, u_max,
-                             float(rm.pwm_gain_rad_per_s), float(rm.pwm_offset_rad_per_s), u_t, gains, coef,
-                             scale, ref, np.array(sc.angle_closed), sens.gyro_alpha, sens.complementary_k, noise)
+                             gain_rad, offset_rad, u_t, gains, coef, scale, ref, np.array(sc.angle_closed),
+                             sens.gyro_alpha, sens.complementary_k, noise, curve_t, curve_s)
         if not np.all(np.isfinite(xs)):
             raise InputError("the simulation diverged (unstable controller or plant)", file=vehicle.source,
                              field="control")

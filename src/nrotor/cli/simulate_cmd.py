@@ -23,7 +23,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "simulate", help="closed-loop attitude step responses (seed 000 tests and Fig. 7)",
         description="Simulate the seed-000 cascaded attitude controllers at 487 Hz on the nonlinear model.")
-    p.add_argument("vehicle", metavar="VEHICLE.toml", help="vehicle file with [rotor] and [control] tables")
+    p.add_argument("vehicle", metavar="VEHICLE.toml", help="vehicle file: [rotor] constants or the parts ([propeller], [motor], [battery]); [control] gains optional")
     p.add_argument("--scenario", default="seed-steps", choices=("seed-steps", "seed-fig7"),
                    help="seed-steps: each single-loop test; seed-fig7: the multi-step sequence")
     p.add_argument("--model", default="full", choices=("full", "seed"),

@@ -154,11 +154,14 @@ def linear_plant(vehicle, rotor_model, dt: float = 1.0 / 487.0) -> LinearPlant:
     inertia tensor and each rotor's efficiency.
     """
     c_t, c_q = rotor_model.dimensional()
-    w_h = hover_omega(vehicle, c_t, rotor_model.gravity_m_per_s2)
+    if getattr(rotor_model, "kind", "seed000") == "propulsor":
+        w_h = float(rotor_model.hover_omega_rad_per_s)   # rpm-dependent coefficients solved there
+    else:
+        w_h = hover_omega(vehicle, c_t, rotor_model.gravity_m_per_s2)
     k_mu = c_q / c_t
     D = vehicle_distributor(vehicle, k_mu)
     B = effectiveness_matrix(vehicle, k_mu)       # includes the efficiencies
-    g = rotor_model.pwm_gain_rad_per_s
+    g = rotor_model.command_gain_rad_per_s        # C_pwm gain, or 1/(2 c_T w_h) for thrust commands
     dT = 2.0 * c_t * w_h * g                      # thrust per unit command, N
     b = tuple(float(B[1 + k] @ (dT * D[:, 1 + k])) for k in range(3))
     j = float(np.sum(vehicle.spins * vehicle.efficiencies * rotor_model.inertia_kg_m2 * g * D[:, 3]))

@@ -4,7 +4,7 @@ Both models are numba ``@njit(cache=True)`` functions on float64 arrays, so a
 jitted control loop can call them.  Parameters travel as one tuple ``P``
 (:meth:`PlantParams.arrays`), in this fixed order::
 
-    P = (mass, g, J, J_inv, positions, axes, spins, efficiency, c_t, c_q, tau, J_r, arm)
+    P = (mass, g, J, J_inv, positions, axes, spins, efficiency, c_t, c_q, tau, J_r, arm, mode, R)
 
     mass       float        total mass m, kg
     g          float        gravity, m/s^2
@@ -19,6 +19,13 @@ jitted control loop can call them.  Parameters travel as one tuple ``P``
     tau        (n,)         rotor time constants of eq. (15), s
     J_r        float        rotor inertia about its axis, kg m^2
     arm        float        rod length l (largest hub distance), m
+    mode       int          rotor model: 0 = seed 000 first-order lag (eq. (15)) on speed commands,
+                            1 = parts-based propulsor (:mod:`nrotor.model.propulsion`) on throttles
+    R          tuple        mode 1: :meth:`nrotor.model.propulsion.PropulsorRotor.arrays`
+                            (c_T, c_M from its speed grid; c_t, c_q, tau above unused)
+
+The rotor command ``u`` (n,) is a speed command in rad/s for mode 0 and a throttle in [0, 1] for
+mode 1; :func:`rotor_outputs` gives thrust, drag torque and speed derivative for either.
 
 Full model, state ``x_full`` (13 + n)
 -------------------------------------
@@ -31,7 +38,8 @@ Newton-Euler with rotor gyroscopics::
     J dw/dt   = M - w x (J w) - w x h_r - dh_r/dt
     M         = sum_i (p_i x a_i T_i - w_i Q_i a_i)           (= allocation.wrench_matrix)
     h_r       = J_r sum_i w_i Omega_i a_i                     (rotor angular momentum, body frame)
-    tau_i dOmega_i/dt = Omega_cmd,i - Omega_i                 (seed 000 eq. (15))
+    tau_i dOmega_i/dt = Omega_cmd,i - Omega_i                 (seed 000 eq. (15); mode 0)
+    J dOmega_i/dt = K_t (i_i - I_0) - c_M Omega_i^2           (seed 002 eq. (9); mode 1)
 
 with ``T_i = e_i c_t Omega_i |Omega_i|`` and ``Q_i = e_i c_q Omega_i |Omega_i|``.
 A rotor spinning anticlockwise seen from above (``w = +1``) has its angular
@@ -80,18 +88,19 @@ True
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
 from numba import njit
 
 from ..io.errors import InputError
+from .propulsion import NO_PROPULSION, propulsor_rates
 
 __all__ = [
     "PlantParams", "rhs_full", "rhs_seed", "step_full", "step_seed", "simulate_open_loop",
     "OpenLoopResult", "quat_to_rotation", "quat_from_euler", "euler_from_quat", "seed_from_full",
-    "full_from_seed", "hover_state_full", "hover_state_seed", "body_wrench", "omega_r",
+    "full_from_seed", "hover_state_full", "hover_state_seed", "body_wrench", "omega_r", "rotor_outputs",
 ]
 
 
@@ -118,6 +127,9 @@ class PlantParams:
     tau: np.ndarray
     J_r: float
     arm: float
+    mode: int = 0
+    propulsion: tuple = NO_PROPULSION
+    hover_speed: float = 0.0            #: mode 1: the propulsor's hover speed, rad/s
 
     @property
     def n_rotors(self) -> int:
@@ -171,27 +183,47 @@ class PlantParams:
     @classmethod
     def from_vehicle(cls, vehicle, rotor_model) -> "PlantParams":
         """Geometry, mass and inertia from the vehicle; ``c_t``, ``c_q`` (:meth:`RotorModel.dimensional`),
-        ``tau``, ``J_r`` and ``g`` from the rotor model."""
+        ``tau``, ``J_r`` and ``g`` from the rotor model.
+
+        ``rotor_model`` is a seed-000 :class:`~nrotor.model.rotor.RotorModel` (mode 0) or a parts-based
+        :class:`~nrotor.model.propulsion.PropulsorRotor` (mode 1; ``c_t``, ``c_q`` are then its hover values,
+        used only for the hover speed and the linear model).
+        """
         c_t, c_q = rotor_model.dimensional()
-        return cls.from_arrays(vehicle.mass_kg, rotor_model.gravity_m_per_s2, vehicle.inertia_kg_m2,
-                               vehicle.positions_m, np.array([r.axis for r in vehicle.rotors]),
-                               vehicle.spins, c_t, c_q, rotor_model.time_constant_s,
-                               rotor_model.inertia_kg_m2, vehicle.efficiencies, vehicle.arm_length_m)
+        pp = cls.from_arrays(vehicle.mass_kg, rotor_model.gravity_m_per_s2, vehicle.inertia_kg_m2,
+                             vehicle.positions_m, np.array([r.axis for r in vehicle.rotors]),
+                             vehicle.spins, c_t, c_q, rotor_model.time_constant_s,
+                             rotor_model.inertia_kg_m2, vehicle.efficiencies, vehicle.arm_length_m)
+        if getattr(rotor_model, "kind", "seed000") == "propulsor":
+            pp = replace(pp, mode=1, propulsion=rotor_model.arrays(),
+                         hover_speed=float(rotor_model.hover_omega_rad_per_s))
+        return pp
 
     def arrays(self) -> tuple:
         """The tuple ``P`` for the jitted functions (order in the module docstring)."""
         return (self.mass, self.g, self.inertia, self.inertia_inv, self.positions, self.axes, self.spins,
-                self.efficiency, self.c_t, self.c_q, self.tau, self.J_r, self.arm)
+                self.efficiency, self.c_t, self.c_q, self.tau, self.J_r, self.arm, self.mode, self.propulsion)
 
     def hover_omega(self) -> np.ndarray:
-        """Equal rotor speeds with ``sum_i e_i c_t Omega^2 (-a_z,i) = m g``, rad/s (flat layouts)."""
+        """Equal rotor speeds with ``sum_i e_i c_t Omega^2 (-a_z,i) = m g``, rad/s (flat layouts).
+
+        Parts-based rotors: the propulsor's hover speed (rpm-dependent coefficients solved there).
+        """
+        if self.mode == 1:
+            return np.full(self.n_rotors, self.hover_speed)
         lift = float(np.sum(self.efficiency * self.c_t * -self.axes[:, 2]))
         if not lift > 0:
             raise InputError("rotors give no upward thrust", field="axes")
         return np.full(self.n_rotors, math.sqrt(self.mass * self.g / lift))
 
     def to_dict(self) -> dict:
-        return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in self.__dict__.items()}
+        def clean(v):
+            if isinstance(v, np.ndarray):
+                return v.tolist()
+            if isinstance(v, tuple):
+                return [clean(x) for x in v]
+            return v
+        return {k: clean(v) for k, v in self.__dict__.items()}
 
 
 # ----------------------------------------------------------------------------- kinematics helpers
@@ -248,14 +280,14 @@ def body_wrench(omega_rotors, P):
 
     Same map as ``allocation.wrench_matrix(positions, axes, spins, c_q / c_t, efficiency) @ T``.
     """
-    positions, axes, spins, eff, c_t, c_q = P[4], P[5], P[6], P[7], P[8], P[9]
+    positions, axes, spins = P[4], P[5], P[6]
     n = positions.shape[0]
     F = np.zeros(3)
     M = np.zeros(3)
+    Ts, Qs, _ = rotor_outputs(omega_rotors, omega_rotors, P)   # T, Q do not depend on the command
     for i in range(n):
-        w2 = omega_rotors[i] * abs(omega_rotors[i])
-        T = eff[i] * c_t[i] * w2
-        Q = eff[i] * c_q[i] * w2
+        T = Ts[i]
+        Q = Qs[i]
         a0, a1, a2 = axes[i, 0], axes[i, 1], axes[i, 2]
         p0, p1, p2 = positions[i, 0], positions[i, 1], positions[i, 2]
         F[0] += a0 * T
@@ -286,6 +318,36 @@ def omega_r(omega_rotors, spins):
     return s
 
 
+# ----------------------------------------------------------------------------- rotors
+@njit(cache=True)
+def rotor_outputs(omega, cmd, P):
+    """Thrust ``T`` (N), drag torque ``Q`` (N m, both times the efficiency) and ``dOmega/dt`` (rad/s²).
+
+    Mode 0: ``T = e c_t Omega|Omega|``, ``Q = e c_q Omega|Omega|``, ``tau dOmega/dt = cmd - Omega`` (seed 000
+    eqs. (1), (2), (15)); mode 1: the parts-based propulsor on throttles ``cmd``
+    (:func:`nrotor.model.propulsion.propulsor_rates`, seed 002 eqs. (7)-(9)).
+    """
+    eff, c_t, c_q, tau, mode = P[7], P[8], P[9], P[10], P[13]
+    n = omega.shape[0]
+    T = np.empty(n)
+    Q = np.empty(n)
+    od = np.empty(n)
+    if mode == 1:
+        Tp, Mp, dw, _ = propulsor_rates(omega, cmd, P[14])
+        for i in range(n):
+            T[i] = eff[i] * Tp[i]
+            Q[i] = eff[i] * Mp[i]
+            od[i] = dw[i]
+        return T, Q, od
+    for i in range(n):
+        om = omega[i]
+        om2 = om * abs(om)
+        T[i] = eff[i] * c_t[i] * om2
+        Q[i] = eff[i] * c_q[i] * om2
+        od[i] = (cmd[i] - om) / tau[i]
+    return T, Q, od
+
+
 # ----------------------------------------------------------------------------- full model
 @njit(cache=True)
 def rhs_full(x, omega_cmd, P):
@@ -301,11 +363,11 @@ def rhs_full(x, omega_cmd, P):
     M0 = M1 = M2 = 0.0
     h0 = h1 = h2 = 0.0
     hd0 = hd1 = hd2 = 0.0
+    Ts, Qs, ods = rotor_outputs(x[13:13 + n], omega_cmd, P)
     for i in range(n):
         om = x[13 + i]
-        om2 = om * abs(om)
-        T = eff[i] * c_t[i] * om2
-        Q = eff[i] * c_q[i] * om2
+        T = Ts[i]
+        Q = Qs[i]
         a0, a1, a2 = axes[i, 0], axes[i, 1], axes[i, 2]
         p0, p1, p2 = positions[i, 0], positions[i, 1], positions[i, 2]
         F0 += a0 * T
@@ -314,7 +376,7 @@ def rhs_full(x, omega_cmd, P):
         M0 += (p1 * a2 - p2 * a1) * T - spins[i] * Q * a0
         M1 += (p2 * a0 - p0 * a2) * T - spins[i] * Q * a1
         M2 += (p0 * a1 - p1 * a0) * T - spins[i] * Q * a2
-        od = (omega_cmd[i] - om) / tau[i]
+        od = ods[i]
         dx[13 + i] = od
         hs = J_r * spins[i] * om
         hds = J_r * spins[i] * od
@@ -389,15 +451,15 @@ def rhs_seed(x, omega_cmd, P):
     Mz = 0.0
     Om_r = 0.0
     Om_r_dot = 0.0
+    Ts, Qs, ods = rotor_outputs(x[12:12 + n], omega_cmd, P)
     for i in range(n):
         Om = x[12 + i]
-        w2 = Om * abs(Om)
-        T = eff[i] * c_t[i] * w2
+        T = Ts[i]
         T_sum += T
         Mx -= positions[i, 1] * T          # -l T sin(phi_i)
         My += positions[i, 0] * T          # +l T cos(phi_i)
-        Mz += spins[i] * eff[i] * c_q[i] * w2   # C_QT (-1)^i T^i
-        od = (omega_cmd[i] - Om) / tau[i]
+        Mz += spins[i] * Qs[i]             # C_QT (-1)^i T^i
+        od = ods[i]
         dx[12 + i] = od
         Om_r += spins[i] * Om              # eq. (16), as omega_r()
         Om_r_dot += spins[i] * od

@@ -482,6 +482,23 @@ class RotorModel:
         return (float(self.c_t(w)) * rho_a * r ** 2, float(self.c_q(w)) * rho_a * r ** 3)
 
     # ------------------------------------------------------------------ command map
+    kind = "seed000"
+
+    @property
+    def command_min(self) -> float:
+        """Smallest rotor command (``pwm_min``)."""
+        return float(self.pwm_min)
+
+    @property
+    def command_max(self) -> float:
+        """Largest rotor command (``pwm_max``; may be inf)."""
+        return float(self.pwm_max)
+
+    @property
+    def command_gain_rad_per_s(self) -> float:
+        """Steady speed per unit command, ``dOmega_ss/du`` = the ``C_pwm`` gain, rad/s."""
+        return float(self.pwm_gain_rad_per_s)
+
     def omega_steady(self, u) -> np.ndarray:
         """``C_pwm`` map (seed 000 Fig. 3): steady speed ``offset + gain * clip(u, pwm_min, pwm_max)``, rad/s.
 

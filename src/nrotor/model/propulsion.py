@@ -1,0 +1,360 @@
+"""Rotor dynamics from the parts: ESC + motor + propeller + battery, for simulation and control design.
+
+A vehicle described by its ``[propeller]``, ``[motor]``, ``[esc]`` and ``[battery]`` tables flies on
+this model; no seed-000 ``thrust_coefficient`` / ``pwm_gain`` is needed.  Per rotor ``i`` with speed
+``ϖ_i`` (rad/s) and throttle ``σ_i`` in [0, 1] (the ESC command, as on a real ESC):
+
+* ESC (seed 002 §III.B.2): output voltage ``σ_i U_e`` from the ESC input (battery terminal) voltage
+  ``U_e``; its resistance ``R_e`` is in series with the motor's ``R_m`` (``R_s = R_m + R_e``);
+* motor (seed 002 eq. (9) with the no-load current of eq. (10)): ``i_i = (σ_i U_e − K_e ϖ_i)/R_s``,
+  shaft torque ``K_t (i_i − I_0)`` (the no-load current ``I_0`` is the friction and iron loss, acting only
+  while the rotor turns);
+* battery with sag: ``U_e = U_b − R_b (Σ_i σ_i i_i + I_other)``; with the currents above this is linear
+  in ``U_e`` and solved in closed form at every instant:
+  ``U_e = (U_b − R_b I_other + (R_b/R_s) Σ σ_i K_e ϖ_i) / (1 + (R_b/R_s) Σ σ_i²)``;
+* propeller (seed 002 eqs. (7)-(8) or a measured table): ``T_i = c_T(ϖ_i) ϖ_i²``,
+  ``M_i = c_M(ϖ_i) ϖ_i²``; coefficients that depend on rpm (measured tables) are sampled once on a speed
+  grid from the propeller object itself and interpolated linearly;
+* rotor: ``J dϖ_i/dt = K_t (i_i − I_0) − M_i`` (seed 002 eq. (9)); ``J`` = motor rotor + propeller.
+
+With ``R_e = R_b = I_0 = 0`` this is seed 002 (A1) exactly, ``dϖ/dt = (K_t/R_m (σ U_b − K_e ϖ) − c_M ϖ²)/J``
+(:func:`nrotor.model.components.propulsor.propulsor_f_omega`, tested equal).  Its steady state with every
+rotor at the same throttle is the current chain of the performance evaluation
+(:func:`nrotor.analysis.performance_vec.uniform_throttle_point`, same equations solved for ``dϖ/dt = 0``;
+tested equal), so a simulated hover sits exactly at the evaluated hover point.
+
+Linearised about hover it is seed 002 eq. (13)-(15): ``ΔṪ = a_f ΔT + b_σ Δσ`` with
+``a_f = −K_t K_e/(J R_s) − 2 c_M ϖ_ss/J`` -- the seed-000 first-order lag (eq. (15)) with
+``τ = −1/a_f`` (:attr:`PropulsorRotor.time_constant_s`).  Assumptions: static (hover) propeller
+coefficients (no inflow from climb or tilt), identical rotors, one battery; a throttle below the one
+that overcomes ``I_0`` leaves a stopped rotor stopped; at zero throttle the ESC brakes the motor
+(``i < 0``, active freewheeling, as BLHeli-class ESCs do).
+
+Command path (``the thrust curve``)
+----------------------------------
+Controllers and the distributor work in **thrust per rotor, N** (the command unit of a parts-based
+vehicle).  Each thrust command becomes a throttle through the inverse of the propulsor's static map
+``σ ↦ T_ss(σ)`` -- the vehicle's steady thrust curve with all rotors at ``σ`` (battery sag included),
+as PX4's thrust-curve parameter does -- sampled on a throttle grid and inverted by interpolation
+(monotone).  At hover the inverse map therefore returns the evaluated hover throttle.
+
+Examples
+--------
+>>> from pathlib import Path
+>>> from nrotor.model.vehicle import load_vehicle
+>>> v = load_vehicle(Path(__file__).resolve().parents[3] / "examples" / "reference_quad.toml")
+>>> r = PropulsorRotor.from_vehicle(v)
+>>> 0.01 < r.time_constant_s < 0.2 and 0.0 < r.hover_throttle < 1.0
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from ..io.errors import InputError
+from ..io.units import G0
+
+__all__ = ["PropulsorRotor", "propulsor_rates", "esc_input_voltage", "thrust_curve_throttle",
+           "NO_PROPULSION", "OMEGA_GRID_POINTS", "THROTTLE_GRID_POINTS"]
+
+#: speed-grid points for rpm-dependent propeller coefficients (linear interpolation between them)
+OMEGA_GRID_POINTS = 512
+#: throttle-grid points of the static thrust curve used to turn thrust commands into throttles
+THROTTLE_GRID_POINTS = 401
+
+
+# ----------------------------------------------------------------------------- jitted physics
+@njit(cache=True)
+def esc_input_voltage(omega, sigma, k_e, r_s, u_b, r_b, i_other):
+    """ESC input (battery terminal) voltage ``U_e`` of n rotors at speeds ``omega`` and throttles ``sigma``.
+
+    Solves ``U_e = U_b − R_b (Σ σ_i i_i + I_other)`` with ``i_i = (σ_i U_e − K_e ϖ_i)/R_s`` (seed 002 eq. (9)
+    with ESC and battery resistance), which is linear in ``U_e``.  Volts.
+    """
+    num = u_b - r_b * i_other
+    den = 1.0
+    for i in range(omega.shape[0]):
+        num += r_b * sigma[i] * k_e * omega[i] / r_s
+        den += r_b * sigma[i] * sigma[i] / r_s
+    return num / den
+
+
+@njit(cache=True)
+def propulsor_rates(omega, sigma, R):
+    """Thrust (N), propeller torque (N m), speed derivative (rad/s²) and motor current (A) of n rotors.
+
+    Parameters
+    ----------
+    omega : (n,) rotor speeds, rad/s
+    sigma : (n,) throttles (clipped to [0, 1])
+    R : tuple
+        :meth:`PropulsorRotor.arrays`: ``(omega_grid, ct_grid, cm_grid, k_e, k_t, r_s, i0, j, u_b, r_b,
+        i_other)``.
+
+    Returns
+    -------
+    T, M, domega, current : (n,) arrays
+        Seed 002 eqs. (7)-(9) with the ESC, no-load current and battery sag of the module docstring.
+    """
+    grid, ctg, cmg, k_e, k_t, r_s, i0, j, u_b, r_b, i_other = R
+    n = omega.shape[0]
+    s = np.empty(n)
+    for i in range(n):
+        s[i] = min(1.0, max(0.0, sigma[i]))
+    u_e = esc_input_voltage(omega, s, k_e, r_s, u_b, r_b, i_other)
+    T = np.empty(n)
+    M = np.empty(n)
+    dw = np.empty(n)
+    cur = np.empty(n)
+    for i in range(n):
+        w = omega[i]
+        aw = abs(w)
+        ct = np.interp(aw, grid, ctg)
+        cm = np.interp(aw, grid, cmg)
+        w2 = w * aw
+        T[i] = ct * w2
+        M[i] = cm * w2
+        c = (s[i] * u_e - k_e * w) / r_s
+        cur[i] = c
+        q = k_t * c - M[i]
+        if w > 0.0:
+            q -= k_t * i0
+        elif q <= k_t * i0:      # a stopped rotor stays stopped until the motor beats its friction
+            q = 0.0
+        else:
+            q -= k_t * i0
+        dw[i] = q / j
+    return T, M, dw, cur
+
+
+#: the propulsion tuple of a plant without parts-based rotors (seed-000 form); never evaluated
+NO_PROPULSION = (np.zeros(2), np.zeros(2), np.zeros(2), 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0)
+
+
+def thrust_curve_throttle(thrust_n, curve_thrust_n, curve_throttle):
+    """Throttle for a thrust command by the inverse static map (clipped to the curve's ends)."""
+    return np.interp(thrust_n, curve_thrust_n, curve_throttle)
+
+
+# ----------------------------------------------------------------------------- the rotor model
+@dataclass(frozen=True)
+class PropulsorRotor:
+    """Parts-based rotor model of a vehicle (see the module docstring); the same interface as
+    :class:`nrotor.model.rotor.RotorModel` where simulation and control design use one.
+
+    Build with :meth:`from_vehicle`.  The command unit is thrust per rotor, N.
+
+    Attributes
+    ----------
+    propeller, motor, esc, battery, atmosphere
+        The component objects (:mod:`nrotor.model.components`).
+    n_rotors : int
+    weight_n : float
+        Vehicle weight ``m g``, N.
+    other_current_a : float
+        Avionics and payload current drawn from the battery, A.
+    hover_thrust_n, hover_omega_rad_per_s, hover_throttle : float
+        Equal-thrust hover point (``n T = m g`` for a flat layout).
+    curve_throttle, curve_thrust_n : ndarray
+        The static thrust curve (all rotors at each throttle).
+    """
+
+    propeller: object
+    motor: object
+    esc: object
+    battery: object
+    atmosphere: object
+    n_rotors: int
+    weight_n: float
+    other_current_a: float
+    gravity_m_per_s2: float
+    hover_thrust_n: float
+    hover_omega_rad_per_s: float
+    hover_throttle: float
+    omega_grid: np.ndarray = field(repr=False)
+    ct_grid: np.ndarray = field(repr=False)
+    cm_grid: np.ndarray = field(repr=False)
+    curve_throttle: np.ndarray = field(repr=False)
+    curve_thrust_n: np.ndarray = field(repr=False)
+
+    kind = "propulsor"
+
+    # -------------------------------------------------------------- construction
+    @classmethod
+    def from_vehicle(cls, vehicle, other_current_a: float | None = None) -> "PropulsorRotor":
+        """From the vehicle's ``[propeller]``, ``[motor]``, ``[esc]``, ``[battery]``, ``[environment]``.
+
+        Raises
+        ------
+        InputError
+            A missing table (named, with what would supply it), or a vehicle that cannot hover on
+            these parts (hover thrust above the full-throttle thrust).
+        """
+        from .components import components_from_vehicle
+
+        missing = [k for k in ("propeller", "motor", "battery") if not vehicle.has_section(k)]
+        if missing:
+            raise InputError("required table is missing: a parts-based rotor needs [propeller], [motor] "
+                             "and [battery] (or describe the rotor by seed-000 constants in a [rotor] table)",
+                             file=vehicle.source, field=missing[0])
+        c = components_from_vehicle(vehicle)
+        if other_current_a is None:
+            other_current_a = vehicle.section("performance").quantity("other_current", "current", 0.0,
+                                                                      nonnegative=True)
+        lift = float(np.sum(vehicle.efficiencies * np.array([-r.axis[2] for r in vehicle.rotors])))
+        if not lift > 0:
+            raise InputError("rotors give no lift at equal thrust", file=vehicle.source, field="frame",
+                             value=lift)
+        weight = vehicle.mass_kg * G0
+        return cls.build(c["propeller"], c["motor"], c["esc"], c["battery"], c["atmosphere"],
+                         vehicle.n_rotors, weight, weight / lift, float(other_current_a), source=vehicle.source)
+
+    @classmethod
+    def build(cls, propeller, motor, esc, battery, atmosphere, n_rotors: int, weight_n: float,
+              hover_thrust_n: float, other_current_a: float = 0.0, *, source=None) -> "PropulsorRotor":
+        """From component objects; ``hover_thrust_n`` is the thrust per rotor at hover."""
+        from ..analysis.performance_vec import uniform_throttle_point
+        from .components.propulsor import Propulsor
+
+        rho = float(atmosphere.density_kg_m3)
+        pr = Propulsor(propeller, motor, esc, battery_voltage_v=battery.voltage_v)
+        hover = pr.steady_state(hover_thrust_n, rho)
+        w_h = float(hover.omega_rad_s)
+        r_e = 0.0 if esc is None else float(esc.resistance_ohm)
+        # static thrust curve: every rotor at throttle s (battery sag included); rpm-dependent
+        # coefficients by fixed point on the speed
+        s = np.linspace(0.0, 1.0, THROTTLE_GRID_POINTS)
+        args = (n_rotors, motor.k_e, motor.no_load_current_a, motor.resistance_ohm, r_e, battery.voltage_v,
+                battery.resistance_ohm, other_current_a)
+        ct, cm = propeller.coefficients(np.full(s.shape, w_h), rho)
+        p = uniform_throttle_point(s, n_rotors, ct, cm, *args[1:])
+        for _ in range(100):
+            ct, cm = propeller.coefficients(np.maximum(p["omega"], 1e-9), rho)
+            q = uniform_throttle_point(s, n_rotors, ct, cm, *args[1:])
+            done = np.all(np.abs(q["omega"] - p["omega"]) <= 1e-12 * np.maximum(p["omega"], 1.0))
+            p = q
+            if done:
+                break
+        thrust = np.asarray(p["thrust"], dtype=float)
+        if not thrust[-1] > hover_thrust_n:
+            raise InputError(f"the parts cannot hover this vehicle: full-throttle thrust {thrust[-1]:.3g} N per "
+                             f"rotor is below the hover thrust {hover_thrust_n:.3g} N", file=source,
+                             field="propeller", value=float(thrust[-1]))
+        # the curve is flat (0) until the throttle overcomes the no-load current; keep the strictly
+        # increasing part (and its start) so it can be inverted
+        keep = np.concatenate(([True], np.diff(thrust) > 0))
+        first = max(int(np.argmax(thrust > 0)) - 1, 0)
+        keep[:first] = False
+        sig_curve, thr_curve = s[keep], thrust[keep]
+        sigma_h = float(np.interp(hover_thrust_n, thr_curve, sig_curve))
+        w_max = float(np.max(p["omega"]))
+        grid = np.linspace(0.0, 1.25 * max(w_max, w_h), OMEGA_GRID_POINTS)
+        ctg, cmg = propeller.coefficients(np.maximum(grid, grid[1] * 1e-3), rho)
+        return cls(propeller, motor, esc, battery, atmosphere, int(n_rotors), float(weight_n),
+                   float(other_current_a), float(G0), float(hover_thrust_n), w_h, sigma_h,
+                   np.ascontiguousarray(grid), np.ascontiguousarray(np.broadcast_to(ctg, grid.shape), float),
+                   np.ascontiguousarray(np.broadcast_to(cmg, grid.shape), float),
+                   np.ascontiguousarray(sig_curve), np.ascontiguousarray(thr_curve))
+
+    # -------------------------------------------------------------- physical constants
+    @property
+    def air_density_kg_per_m3(self) -> float:
+        return float(self.atmosphere.density_kg_m3)
+
+    @property
+    def esc_resistance_ohm(self) -> float:
+        return 0.0 if self.esc is None else float(self.esc.resistance_ohm)
+
+    @property
+    def series_resistance_ohm(self) -> float:
+        """``R_s = R_m + R_e``, ohm."""
+        return float(self.motor.resistance_ohm) + self.esc_resistance_ohm
+
+    @property
+    def inertia_kg_m2(self) -> float:
+        """Rotor inertia ``J`` (motor rotor + propeller, seed 002 eq. (9)), kg m²."""
+        return float(self.motor.rotor_inertia_kg_m2 + self.propeller.inertia_kg_m2)
+
+    def dimensional(self, omega=None) -> tuple[float, float]:
+        """``(c_T, c_M)`` at ``omega`` (default hover), N/(rad/s)² and N m/(rad/s)²."""
+        w = self.hover_omega_rad_per_s if omega is None else float(omega)
+        return (float(np.interp(w, self.omega_grid, self.ct_grid)), float(np.interp(w, self.omega_grid,
+                                                                                        self.cm_grid)))
+
+    @property
+    def a_f(self) -> float:
+        """Seed 002 eq. (15) at hover, ``a_f = −K_t K_e/(J R_s) − 2 c_M ϖ_ss/J``, 1/s."""
+        _, c_m = self.dimensional()
+        m = self.motor
+        j = self.inertia_kg_m2
+        return float(-m.k_t * m.k_e / (j * self.series_resistance_ohm) - 2.0 * c_m * self.hover_omega_rad_per_s / j)
+
+    @property
+    def time_constant_s(self) -> float:
+        """Propulsor time constant ``τ = −1/a_f`` at hover (seed 002 eq. (15) ↔ seed 000 eq. (15)), s."""
+        return -1.0 / self.a_f
+
+    # -------------------------------------------------------------- command map (thrust, N)
+    @property
+    def command_min(self) -> float:
+        """Smallest thrust command, N (0: rotors do not reverse)."""
+        return 0.0
+
+    @property
+    def command_max(self) -> float:
+        """Full-throttle steady thrust per rotor, N (all rotors at full throttle)."""
+        return float(self.curve_thrust_n[-1])
+
+    @property
+    def command_gain_rad_per_s(self) -> float:
+        """Steady speed per unit command at hover, ``dϖ/dT = 1/(2 c_T ϖ_h)``, rad/s per N."""
+        c_t, _ = self.dimensional()
+        return 1.0 / (2.0 * c_t * self.hover_omega_rad_per_s)
+
+    def command_for_omega(self, omega):
+        """Thrust command that holds speed ``omega`` at steady state: ``c_T(ϖ) ϖ²``, N."""
+        w = np.asarray(omega, dtype=float)
+        return (np.interp(np.abs(w), self.omega_grid, self.ct_grid) * w * np.abs(w))[()]
+
+    def throttle_for_thrust(self, thrust_n):
+        """Inverse static map (the thrust curve): throttle giving steady thrust ``thrust_n``."""
+        return thrust_curve_throttle(np.asarray(thrust_n, dtype=float), self.curve_thrust_n,
+                                     self.curve_throttle)[()]
+
+    def arrays(self) -> tuple:
+        """The tuple ``R`` of :func:`propulsor_rates`."""
+        m = self.motor
+        return (self.omega_grid, self.ct_grid, self.cm_grid, float(m.k_e), float(m.k_t),
+                self.series_resistance_ohm, float(m.no_load_current_a), self.inertia_kg_m2,
+                float(self.battery.voltage_v), float(self.battery.resistance_ohm), float(self.other_current_a))
+
+    def to_dict(self) -> dict:
+        """JSON-safe summary (the hover point, time constant and command range)."""
+        return {"kind": self.kind, "n_rotors": self.n_rotors, "hover_thrust_n": self.hover_thrust_n,
+                "hover_omega_rad_per_s": self.hover_omega_rad_per_s, "hover_throttle": self.hover_throttle,
+                "time_constant_s": self.time_constant_s, "inertia_kg_m2": self.inertia_kg_m2,
+                "command_max_n": self.command_max, "other_current_a": self.other_current_a}
+
+
+def rotor_model_for(vehicle):
+    """The vehicle's rotor model: the seed-000 ``[rotor]`` table if present, else the parts.
+
+    A file with both describes the rotor by ``[rotor]`` for simulation and control (so a seed
+    reproduction keeps its numbers) while performance uses the parts.
+    """
+    from .rotor import RotorModel
+    if vehicle.has_section("rotor"):
+        return RotorModel.from_vehicle(vehicle)
+    if all(vehicle.has_section(k) for k in ("propeller", "motor", "battery")):
+        return PropulsorRotor.from_vehicle(vehicle)
+    raise InputError("no rotor description: give a [rotor] table (seed-000 constants: radius, "
+                     "thrust_coefficient, torque_coefficient, pwm_gain) or the parts [propeller], [motor] and "
+                     "[battery]", file=vehicle.source, field="rotor")
+
+
+__all__ += ["rotor_model_for"]
