@@ -28,6 +28,7 @@ Examples
 
 from __future__ import annotations
 
+import io
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field, fields
@@ -37,7 +38,7 @@ import numpy as np
 
 from ...io.errors import InputError
 from ...io.units import INCH
-from .propeller_data import PropellerTable, read_propeller_table
+from .propeller_data import PropellerTable, parse_uiuc_static, read_propeller_table
 
 TWO_PI = 2.0 * math.pi
 
@@ -189,7 +190,7 @@ def estimated_mass_kg(diameter_m):
 
 #: field bases accepted in a ``[propeller]`` table (with a unit suffix where they carry one)
 _PROPELLER_KEYS = ("model", "diameter", "radius", "pitch", "blades", "mass", "inertia", "data_file",
-                   "extrapolation", "A", "epsilon", "lambda", "zeta", "e", "c_fd", "k0", "alpha0",
+                   "data", "extrapolation", "A", "epsilon", "lambda", "zeta", "e", "c_fd", "k0", "alpha0",
                    "c_t", "c_m", "reference_density", "name", "notes")
 
 
@@ -294,8 +295,10 @@ class Propeller(ABC):
         Common fields: ``diameter_in|m|mm|cm`` (or ``radius_*``), ``pitch_in|...``, ``blades`` (2), ``mass_g|kg``
         (default: estimate), ``inertia_kg_m2|g_cm2`` (default m D²/12).
         ``eq8``: optional constants ``A, epsilon, lambda, zeta, e, c_fd, k0`` and ``alpha0_rad|deg``.
-        ``table``: ``data_file`` (UIUC static or APC PER3, relative to the vehicle file),
-        ``extrapolation = "clamp" | "error"``; diameter and pitch default to the size in the file name.
+        ``table``: ``data_file`` (UIUC static or APC PER3, relative to the vehicle file) or ``data``
+        (the same UIUC static content inline, a multi-line string ``RPM CT CP`` + rows),
+        ``extrapolation = "clamp" | "error"``; diameter and pitch default to the size in the file name
+        (inline: in ``name``).
         ``constant``: ``c_t_n_per_rad2_s2``, ``c_m_n_m_per_rad2_s2``, optional
         ``reference_density_kg_per_m3`` (then c_T, c_M scale with ρ/ρ_ref).
         ``name`` and ``notes`` are free text; any other key is rejected as a probable typo.
@@ -304,13 +307,24 @@ class Propeller(ABC):
         model = section.string("model", "eq8", choices=("eq8", "table", "constant"))
         table = None
         if model == "table":
-            rel = section.string("data_file")
-            base = Path(section.file).parent if section.file else Path.cwd()
-            path = Path(rel) if Path(rel).is_absolute() else base / rel
-            if not path.is_file():
-                raise section.error("data_file", f"file not found ({path})", rel)
             mode = section.string("extrapolation", "clamp", choices=("clamp", "error"))
-            table = read_propeller_table(path, extrapolation=mode)
+            if section.has("data"):
+                # inline UIUC static table (a multi-line string "RPM CT CP" + rows), so a vehicle file
+                # can carry its measured propeller without a data file next to it
+                if section.has("data_file"):
+                    raise section.error("data", "give data_file or an inline data table, not both")
+                text = section.string("data")
+                label = section.string("name", None) or "inline"
+                table = parse_uiuc_static(io.StringIO(text), name=label,
+                                          source=f"{section.file or '<vehicle>'}: {section.name('data')}",
+                                          extrapolation=mode)
+            else:
+                rel = section.string("data_file")
+                base = Path(section.file).parent if section.file else Path.cwd()
+                path = Path(rel) if Path(rel).is_absolute() else base / rel
+                if not path.is_file():
+                    raise section.error("data_file", f"file not found ({path})", rel)
+                table = read_propeller_table(path, extrapolation=mode)
         dflt_d = table.diameter_in * INCH if table is not None and table.diameter_in else None
         dflt_p = table.pitch_in * INCH if table is not None and table.pitch_in else None
         if section.has_quantity("radius", "length"):   # the size may be given as a radius
