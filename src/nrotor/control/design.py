@@ -214,6 +214,10 @@ def design_gains(vehicle, rotor_model: RotorModel | None = None, template: Casca
             L0 = loop_tfs(vehicle, rm, trial, sensors=sensors, plant=plant)[name].open_loop
             pms, gms, wcs = _margins_vs_gain(L0, factors, cfg.dt, with_crossover=True)
             ok = (pms >= pm_deg) & (gms >= gm_db) & (wcs <= max_crossover_rad_per_s)
+            # a gain with |k L0| < 1 at every frequency has no crossover: "feasible" but it does not
+            # regulate; loops with integral action pass through such gains and then a conditionally
+            # stable band before the useful run, so only gains with a crossover count
+            ok &= wcs > 0
             if not np.any(ok):
                 continue
             # the largest gain of the feasible run that contains the smallest feasible gain
