@@ -11,8 +11,9 @@ from scipy.optimize import fsolve
 
 from nrotor import InputError
 from nrotor.analysis.performance import evaluate
-from nrotor.analysis.performance_vec import (battery_point, evaluate_designs, hover_point, motor_point,
-                                    uniform_throttle_point)
+from nrotor.analysis.performance_vec import evaluate_designs
+from nrotor.model.components.battery import battery_point
+from nrotor.model.components.powertrain import hover_point, motor_point, uniform_throttle_point
 from nrotor.model.vehicle import Vehicle
 
 REPO = Path(__file__).resolve().parents[1]

@@ -2,8 +2,9 @@
 
 The method is the practical performance evaluation of Shi, Dai, Zhang & Quan
 2017 (IEEE/ASME TMECH 22(3), the method behind flyeval.com) that seed 002
-cites as Ref. [5]; the array core is :mod:`nrotor.analysis.performance_vec` (read its
-docstring for the current/voltage chain and the battery-sag model).
+cites as Ref. [5]; the physics is the batched power-train chain of
+:mod:`nrotor.model.components.powertrain` (read its docstring for the current/voltage chain and the
+battery-sag model), shared with the many-design core :mod:`nrotor.analysis.performance_vec`.
 
 What is computed, and the modelling choices
 -------------------------------------------
@@ -62,19 +63,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from ..model.allocation import effectiveness_matrix
-from ..model.components import components_from_vehicle
-from ..model.components.atmosphere import isa_temperature_k
-from ..model.components.propeller import TablePropeller
 from ..io.errors import InputError
-from .performance_vec import battery_point, motor_point, uniform_throttle_point
-from ..model.trim import TRIM_METHODS, hover_trim
 from ..io.units import G0
+from ..model.allocation import effectiveness_matrix
+from ..model.components import Propulsor, components_from_vehicle
+from ..model.components.atmosphere import isa_temperature_k
+from ..model.components.battery import endurance_s
+from ..model.components.powertrain import rotors_point, speed_fixed_point, uniform_throttle_point
+from ..model.trim import TRIM_METHODS, hover_trim
 from ..model.vehicle import Vehicle, load_vehicle
 
 __all__ = ["evaluate", "Evaluation", "HoverPoint", "ThrottlePoint", "ForwardFlight", "PowerTrain",
@@ -156,47 +158,32 @@ class PowerTrain:
         return cls(c["propeller"], c["motor"], c["esc"], c["battery"], c["atmosphere"],
                    float(other_current_a))
 
-    # -- propeller coefficients at an operating point (tables depend on rpm) ------
-    def _start_omega(self) -> float:
-        """Fixed-point start: the middle of a table's rpm range (so a table with
-        ``extrapolation = "error"`` is queried where it has data); any value otherwise."""
-        if isinstance(self.propeller, TablePropeller):
-            lo, hi = self.propeller.table.rpm_range
-            return 0.5 * (lo + hi) / RPM
-        return 500.0
+    @cached_property
+    def propulsor(self) -> Propulsor:
+        """The ESC + motor + propeller of every rotor at the battery's voltage (seed 002 §III.B.3)."""
+        return Propulsor(self.propeller, self.motor, self.esc, battery_voltage_v=self.battery.voltage_v)
 
+    # -- operating points: the power-train functions of nrotor.model.components.powertrain --------
     def coefficients_at_thrust(self, thrust):
-        """(omega, c_T, c_M) at rotor thrust ``thrust`` (fixed point for table propellers)."""
-        t = np.asarray(thrust, dtype=float)
-        ct, cm = self.propeller.coefficients(np.full(t.shape, self._start_omega()), self.rho)
-        w = np.sqrt(t / ct)
-        if isinstance(self.propeller, TablePropeller):
-            for _ in range(100):
-                ct, cm = self.propeller.coefficients(w, self.rho)
-                w_new = np.sqrt(t / ct)
-                done = np.all(np.abs(w_new - w) <= 1e-12 * np.maximum(w, 1.0))
-                w = w_new
-                if done:
-                    break
-            ct, cm = self.propeller.coefficients(w, self.rho)
-        return w, ct, cm
+        """(omega, c_T, c_M) at rotor thrust ``thrust``: :meth:`Propulsor.coefficients_at_thrust`
+        (the fixed point of :func:`~nrotor.model.components.powertrain.speed_fixed_point` for table
+        propellers)."""
+        return self.propulsor.coefficients_at_thrust(thrust, self.rho)
 
     def at_throttle(self, sigma, n_rotors, battery_sag=True) -> dict:
-        """:func:`~nrotor.analysis.performance_vec.uniform_throttle_point` with this power train."""
+        """:func:`~nrotor.model.components.powertrain.uniform_throttle_point` with this power train
+        (table propellers: at the fixed point of
+        :func:`~nrotor.model.components.powertrain.speed_fixed_point`)."""
         m, b = self.motor, self.battery
-        ct, cm = self.propeller.coefficients(np.asarray(self._start_omega()), self.rho)
-        args = lambda ct, cm: (sigma, n_rotors, ct, cm, m.k_e, m.no_load_current_a,  # noqa: E731
-                               m.resistance_ohm, self.r_e, b.voltage_v, b.resistance_ohm,
-                               self.other_current_a, battery_sag)
-        p = uniform_throttle_point(*args(ct, cm))
-        if isinstance(self.propeller, TablePropeller):
-            for _ in range(100):
-                ct, cm = self.propeller.coefficients(p["omega"], self.rho)
-                q = uniform_throttle_point(*args(ct, cm))
-                done = np.all(np.abs(q["omega"] - p["omega"]) <= 1e-12 * np.maximum(p["omega"], 1.0))
-                p = q
-                if done:
-                    break
+
+        def point(ct, cm):
+            return uniform_throttle_point(sigma, n_rotors, ct, cm, m.k_e, m.no_load_current_a,
+                                          m.resistance_ohm, self.r_e, b.voltage_v, b.resistance_ohm,
+                                          self.other_current_a, battery_sag)
+
+        _, ct, cm = speed_fixed_point(self.propeller, self.rho, lambda ct, cm: point(ct, cm)["omega"],
+                                      np.shape(sigma))
+        p = point(ct, cm)
         p["c_t"], p["c_m"] = ct, cm
         return p
 
@@ -355,16 +342,16 @@ class Evaluation:
 
 # ----------------------------------------------------------------------------- evaluation
 def _rotor_chain(pt: PowerTrain, thrusts, battery_sag):
-    """Hover chain for an array of per-rotor thrusts (last axis = rotors)."""
+    """Hover chain for an array of per-rotor thrusts (last axis = rotors, one battery):
+    :func:`~nrotor.model.components.powertrain.rotors_point` at the propeller's operating point."""
     m, b = pt.motor, pt.battery
     t = np.asarray(thrusts, dtype=float)
-    w, ct, cm = pt.coefficients_at_thrust(t)
-    w, torque, i_m, u_m, u_out = motor_point(t, ct, cm, m.k_e, m.no_load_current_a, m.resistance_ohm, pt.r_e)
-    i_b, u_e, ok = battery_point(np.sum(u_out * i_m, axis=-1), b.voltage_v, b.resistance_ohm,
-                                 pt.other_current_a, battery_sag)
-    sigma = u_out / u_e[..., None]
-    return {"omega": w, "torque": torque, "i_m": i_m, "u_m": u_m, "sigma": sigma, "i_esc": sigma * i_m,
-            "i_b": i_b, "u_e": u_e, "battery_ok": ok, "c_t": ct, "c_m": cm}
+    _, ct, cm = pt.coefficients_at_thrust(t)
+    p = rotors_point(t, ct, cm, m.k_e, m.no_load_current_a, m.resistance_ohm, pt.r_e, b.voltage_v,
+                     b.resistance_ohm, pt.other_current_a, battery_sag)
+    p["battery_ok"] = p.pop("ok")
+    p["c_t"], p["c_m"] = ct, cm
+    return p
 
 
 def _throttle_point(pt: PowerTrain, sigma, n, battery_sag) -> ThrottlePoint:
@@ -374,7 +361,7 @@ def _throttle_point(pt: PowerTrain, sigma, n, battery_sag) -> ThrottlePoint:
         throttle=float(sigma), thrust_n=float(p["thrust"]), total_thrust_n=float(n * p["thrust"]),
         speed_rpm=float(p["omega"]) * RPM, motor_current_a=float(p["i_m"]), motor_voltage_v=float(p["u_m"]),
         esc_input_current_a=float(p["i_esc"]), battery_current_a=i_b, battery_voltage_v=float(p["u_e"]),
-        power_w=float(p["u_e"]) * i_b, endurance_min=pt.battery.usable_charge_c / i_b / 60.0,
+        power_w=float(p["u_e"]) * i_b, endurance_min=float(pt.battery.endurance_s(i_b)) / 60.0,
         tip_mach=float(p["omega"]) * pt.propeller.diameter_m / 2.0 / pt.speed_of_sound_mps)
 
 
@@ -453,7 +440,7 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
     i_b, u_e = float(h["i_b"]), float(h["u_e"])
     mech = float(np.sum(h["torque"] * h["omega"]))
     esc_in_power = u_e * float(np.sum(h["i_esc"]))
-    endurance = bat.usable_charge_c / i_b / 60.0 if feasible else float("nan")
+    endurance = float(bat.endurance_s(i_b)) / 60.0 if feasible else float("nan")
     hover = HoverPoint(
         feasible=feasible, thrust_n=float(f[k]), speed_rad_s=float(h["omega"][k]),
         speed_rpm=float(h["omega"][k]) * RPM, torque_n_m=float(h["torque"][k]),
@@ -547,5 +534,5 @@ def _forward_flight(pt: PowerTrain, f, W, cds, theta_max, battery_sag, points) -
     best_range = float(bv[0] * q / bi[0])
     return ForwardFlight(
         drag_area_m2=float(cds), tilt_deg=np.degrees(th), speed_mps=v, battery_current_a=i_b,
-        endurance_min=q / i_b / 60.0, range_m=rng, max_speed_mps=float(v[-1]), max_range_m=best_range,
+        endurance_min=endurance_s(q, i_b) / 60.0, range_m=rng, max_speed_mps=float(v[-1]), max_range_m=best_range,
         best_range_speed_mps=float(bv[0]), best_range_tilt_deg=math.degrees(best_th))

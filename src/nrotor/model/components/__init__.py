@@ -1,5 +1,8 @@
 """Physical component models in SI units: atmosphere, propeller, motor, ESC, battery, propulsor.
 
+The steady operating points of the whole power train (the current/voltage chain at a thrust or a
+throttle, and the fixed point for speed-dependent propellers) are in :mod:`.powertrain`.
+
 Every model is a pure, broadcasting function of numpy arrays (one element per design, for sweeps) plus a
 frozen dataclass wrapper with SI fields, ``from_section(section)`` for the vehicle file's table and
 ``to_dict()``.  See ``docs/components.md``.
@@ -14,8 +17,8 @@ Examples
 
 from .atmosphere import (ISA_SEA_LEVEL_RHO, SEED002_RHO, Atmosphere, air_density,
                          isa_pressure_pa, isa_temperature_k)
-from .battery import CELL_VOLTAGE_V, Battery, battery_terminal_voltage, endurance_s
-from .esc import ESC, esc_input_current, esc_throttle
+from .battery import CELL_VOLTAGE_V, Battery, battery_point, battery_terminal_voltage, endurance_s
+from .esc import ESC, esc_input_current, esc_output_voltage, esc_throttle
 from .motor import (V_PER_RPM_TO_SI, Motor, back_emf_constant, ke_si_from_v_per_rpm,
                     ke_v_per_rpm_from_si, motor_current, motor_voltage, rotor_inertia)
 from .propeller import (EQ8_DEFAULTS, BladeElementPropeller, ConstantPropeller, Propeller,
@@ -24,9 +27,13 @@ from .propeller import (EQ8_DEFAULTS, BladeElementPropeller, ConstantPropeller, 
                         shi_rpm_coefficients, uiuc_from_dimensional)
 from .propeller_data import (PropellerTable, parse_apc_per3, parse_uiuc_static, read_apc_per3,
                              read_propeller_table, read_uiuc_static, size_from_name)
+from .powertrain import (hover_point, motor_point, motor_speed_at_throttle, rotor_speed_at_thrust,
+                         rotor_thrust, rotor_torque, rotors_point, speed_fixed_point,
+                         uniform_throttle_point)
 from .propulsor import (Linearisation, Propulsor, PropulsorLinearisation, PropulsorOperatingPoint,
                         SteadyState, propulsor_f_omega, propulsor_linearisation,
-                        propulsor_speed_at_throttle, propulsor_steady_state)
+                        propulsor_speed_at_throttle, propulsor_steady_state,
+                        propulsor_thrust_at_throttle)
 
 
 def components_from_vehicle(vehicle) -> dict:
@@ -46,8 +53,8 @@ def components_from_vehicle(vehicle) -> dict:
 __all__ = [
     "Atmosphere", "air_density", "isa_pressure_pa", "isa_temperature_k", "ISA_SEA_LEVEL_RHO",
     "SEED002_RHO",
-    "Battery", "endurance_s", "battery_terminal_voltage", "CELL_VOLTAGE_V",
-    "ESC", "esc_throttle", "esc_input_current",
+    "Battery", "endurance_s", "battery_terminal_voltage", "battery_point", "CELL_VOLTAGE_V",
+    "ESC", "esc_output_voltage", "esc_throttle", "esc_input_current",
     "Motor", "back_emf_constant", "ke_si_from_v_per_rpm", "ke_v_per_rpm_from_si", "rotor_inertia",
     "motor_current", "motor_voltage", "V_PER_RPM_TO_SI",
     "Propeller", "BladeElementPropeller", "TablePropeller", "ConstantPropeller", "EQ8_DEFAULTS",
@@ -55,7 +62,9 @@ __all__ = [
     "dimensional_from_uiuc", "uiuc_from_dimensional", "blade_inertia", "estimated_mass_kg",
     "PropellerTable", "parse_uiuc_static", "parse_apc_per3", "read_uiuc_static", "read_apc_per3",
     "read_propeller_table", "size_from_name",
+    "rotor_speed_at_thrust", "rotor_thrust", "rotor_torque", "motor_speed_at_throttle", "motor_point",
+    "rotors_point", "hover_point", "uniform_throttle_point", "speed_fixed_point",
     "Propulsor", "PropulsorOperatingPoint", "PropulsorLinearisation", "SteadyState",
     "Linearisation", "propulsor_f_omega", "propulsor_steady_state", "propulsor_linearisation",
-    "propulsor_speed_at_throttle", "components_from_vehicle",
+    "propulsor_speed_at_throttle", "propulsor_thrust_at_throttle", "components_from_vehicle",
 ]

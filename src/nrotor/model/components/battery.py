@@ -39,6 +39,55 @@ def battery_terminal_voltage(voltage_v, current_a, resistance_ohm):
     return np.asarray(voltage_v) - np.asarray(current_a) * resistance_ohm
 
 
+def battery_point(esc_power_w, u_b, r_b, i_other=0.0, battery_sag=True):
+    """Battery current and terminal (ESC input) voltage while the ESCs draw a total power ``P``.
+
+    With sag the ESCs see the terminal voltage :func:`battery_terminal_voltage`,
+    ``U_e = U_b - R_b I_b``, and draw ``P / U_e`` besides the other loads ``I_other``:
+    ``(I_b - I_other)(U_b - R_b I_b) = P``, a quadratic in ``I_b`` whose smaller root (computed
+    without cancellation, ``I_b = 2c / (beta + sqrt(beta^2 - 4 R_b c))`` with ``beta = U_b + R_b I_other``,
+    ``c = P + U_b I_other``) is the operating point; the larger one lies past the pack's
+    maximum-power point.  With no real root the battery cannot deliver ``P``.  Without sag
+    ``I_b = P / U_b + I_other``.  (Shi et al. 2017's ESC input voltage; seed 002 takes ``U_b``.)
+
+    Parameters
+    ----------
+    esc_power_w : array_like
+        Total ESC input power ``P >= 0``, W.
+    u_b, r_b, i_other : array_like
+        Pack voltage (V), internal resistance (ohm), other loads (A).
+    battery_sag : bool
+        Terminal voltage ``U_b - R_b I_b`` (True) or ``U_b``.
+
+    Returns
+    -------
+    i_b, u_e, ok : ndarray
+        Battery current (A), ESC input voltage (V), and whether the battery
+        can deliver ``P`` (``False`` -> NaN in ``i_b``, ``u_e``).
+
+    Examples
+    --------
+    >>> [round(float(x), 4) for x in battery_point(120.0, 12.0, 0.0, 1.0)[:2]]
+    [11.0, 12.0]
+    >>> i_b, u_e, ok = battery_point(120.0, 12.0, 0.05, 1.0)
+    >>> round(float((i_b - 1.0) * u_e), 9)      # power balance holds
+    120.0
+    """
+    p = np.asarray(esc_power_w, dtype=float)
+    u_b = np.asarray(u_b, dtype=float)
+    r_b = np.asarray(r_b, dtype=float)
+    if not battery_sag:
+        i_b = p / u_b + i_other
+        return i_b, np.broadcast_to(u_b, i_b.shape) * 1.0, np.ones(i_b.shape, dtype=bool)
+    beta = u_b + r_b * i_other
+    c = p + u_b * i_other
+    disc = beta * beta - 4.0 * r_b * c
+    ok = disc >= 0
+    with np.errstate(invalid="ignore"):
+        i_b = np.where(ok, 2.0 * c / (beta + np.sqrt(np.where(ok, disc, 0.0))), np.nan)
+    return i_b, battery_terminal_voltage(u_b, i_b, r_b), ok
+
+
 @dataclass(frozen=True)
 class Battery:
     """Battery pack (SI fields).
@@ -150,4 +199,4 @@ class Battery:
         return d
 
 
-__all__ = ["Battery", "endurance_s", "battery_terminal_voltage", "CELL_VOLTAGE_V"]
+__all__ = ["Battery", "endurance_s", "battery_terminal_voltage", "battery_point", "CELL_VOLTAGE_V"]

@@ -26,14 +26,30 @@ import numpy as np
 from ...io.errors import InputError
 
 
+def esc_output_voltage(motor_voltage_v, motor_current_a, esc_resistance_ohm):
+    """ESC output voltage :math:`U_o = U_m + i_m R_e` (V): the motor voltage plus the drop on the ESC's
+    series resistance (Shi et al. 2017's chain; seed 002 §III.B.2 has ``R_e = 0``).
+
+    Examples
+    --------
+    >>> esc_output_voltage(6.0, 5.0, 0.008).item()
+    6.04
+    """
+    return np.asarray(motor_voltage_v) + np.asarray(motor_current_a) * esc_resistance_ohm
+
+
 def esc_throttle(motor_voltage_v, motor_current_a, esc_resistance_ohm, battery_voltage_v):
-    """Throttle :math:`σ = (U_m + i_m R_e)/U_b` (dimensionless, may exceed 1: flag it)."""
-    return (np.asarray(motor_voltage_v) + np.asarray(motor_current_a) * esc_resistance_ohm) / \
+    """Throttle :math:`σ = (U_m + i_m R_e)/U_b` (dimensionless, may exceed 1: flag it).
+
+    Seed 002 §III.B.2, ``U_o = σ U_b``, solved for σ with :func:`esc_output_voltage`.
+    """
+    return esc_output_voltage(motor_voltage_v, motor_current_a, esc_resistance_ohm) / \
         np.asarray(battery_voltage_v)
 
 
 def esc_input_current(throttle, motor_current_a):
-    """Battery-side ESC current :math:`i_e = σ i_m` (A)."""
+    """Battery-side ESC current :math:`i_e = σ i_m` (A): ideal PWM averaging conserves power (input
+    ``U_e i_e`` = output ``σ U_e i_m``)."""
     return np.asarray(throttle) * np.asarray(motor_current_a)
 
 
@@ -76,4 +92,4 @@ class ESC:
         return d
 
 
-__all__ = ["ESC", "esc_throttle", "esc_input_current"]
+__all__ = ["ESC", "esc_output_voltage", "esc_throttle", "esc_input_current"]

@@ -23,9 +23,10 @@ Steady state at thrust T (eqs. (11), (16) = (A2)): :math:`\\varpi_{ss} = \\sqrt{
 Linearisation (eqs. (15), (A5)-(A6)):
 :math:`a_f = -K_t K_e/(J R_m) - 2 c_M \\varpi_{ss}/J`, :math:`b_σ = 2 c_T \\varpi_{ss} K_t U_b/(J R_m)`.
 
-Table propellers (coefficients depending on rpm): the steady state is found by fixed-point iteration
-ϖ ← sqrt(T / c_T(ϖ)) (C_T varies slowly with rpm, so it contracts fast) and the linearisation freezes
-c_T, c_M at the operating point, as eq. (7) assumes constants.
+Table propellers (coefficients depending on rpm): the steady state is the fixed point
+ϖ = sqrt(T / c_T(ϖ)) (at a throttle: ϖ = ϖ(σ, c_M(ϖ))) of :func:`~.powertrain.speed_fixed_point`, the one
+routine every path uses, and the linearisation freezes c_T, c_M at the operating point, as eq. (7)
+assumes constants.
 
 Examples
 --------
@@ -48,9 +49,9 @@ import numpy as np
 from ...io.errors import InputError
 from .esc import ESC, esc_input_current, esc_throttle
 from .motor import Motor, motor_current, motor_voltage
-from .propeller import Propeller, TablePropeller
-
-RPM_PER_RAD_S = 30.0 / math.pi
+from .powertrain import (RPM_PER_RAD_S, motor_point, motor_speed_at_throttle, rotor_speed_at_thrust,
+                         rotor_thrust, rotor_torque, speed_fixed_point)
+from .propeller import Propeller
 
 
 def _require_positive(**arrays):
@@ -110,33 +111,43 @@ class Linearisation(NamedTuple):
         return {k: _arr(v) for k, v in self._asdict().items()}
 
 
-def propulsor_steady_state(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust):
+def propulsor_steady_state(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust, *, check=True):
     """Steady state of (A1) at thrust ``thrust`` (N): eqs. (11) and (16)/(A2), vectorised.
+
+    ``ϖ_ss = sqrt(T/c_T)`` (eq. (11)), torque ``c_M ϖ_ss²`` (eq. (7)), current ``M/K_t`` and
+    ``σ_ss = (K_e ϖ_ss + R_m M/K_t)/U_b`` (eq. (16)): the chain of
+    :mod:`~nrotor.model.components.powertrain` (:func:`~.motor.motor_current`,
+    :func:`~.motor.motor_voltage`, :func:`~.esc.esc_throttle`) without no-load current and ESC
+    resistance, which is what (A2) is.
 
     ``j`` does not change the steady state ((A2) is (A1) = 0, and 1/J only scales it); it is accepted
     so that this function and :func:`propulsor_linearisation` take the same arguments.
+    ``check=False`` skips the input validation (for tight loops over validated catalogues).
 
     Returns
     -------
     SteadyState
         ``omega_rad_s, throttle, torque_n_m, current_a, reachable`` broadcast over the inputs.
     """
-    _require_positive(c_t=c_t, c_m=c_m, k_e=k_e, k_t=k_t, r_m=r_m, j=j, u_b=u_b)
-    _require_nonnegative(thrust=thrust)
-    omega = np.sqrt(np.asarray(thrust, dtype=float) / c_t)
-    torque = c_m * omega ** 2
-    current = torque / k_t
-    sigma = (k_e * omega + r_m * current) / u_b
+    if check:
+        _require_positive(c_t=c_t, c_m=c_m, k_e=k_e, k_t=k_t, r_m=r_m, j=j, u_b=u_b)
+        _require_nonnegative(thrust=thrust)
+    omega = rotor_speed_at_thrust(thrust, c_t)
+    torque = rotor_torque(omega, c_m)
+    current = motor_current(torque, k_t)
+    sigma = esc_throttle(motor_voltage(omega, current, k_e, r_m), current, 0.0, u_b)
     omega, sigma, torque, current = np.broadcast_arrays(omega, sigma, torque, current)
     return SteadyState(omega, sigma, torque, current, sigma <= 1.0)
 
 
-def propulsor_linearisation(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust):
-    """a_f and b_σ of eq. (15) at the steady state of thrust ``thrust`` (vectorised).
+def propulsor_linearisation(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust, *, check=True):
+    """a_f and b_σ of seed 002 eq. (15) at the steady state of thrust ``thrust`` (vectorised).
 
-    ``ΔṪ = a_f ΔT + b_σ Δσ`` (eq. 13).
+    ``ΔṪ = a_f ΔT + b_σ Δσ`` (eq. 13) with
+    ``a_f = -K_t K_e/(J R_m) - 2 c_M ϖ_ss/J`` and ``b_σ = 2 c_T ϖ_ss K_t U_b/(J R_m)``, at the
+    steady state of :func:`propulsor_steady_state` (``check`` as there).
     """
-    ss = propulsor_steady_state(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust)
+    ss = propulsor_steady_state(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust, check=check)
     w = ss.omega_rad_s
     a_f = -k_t * k_e / (j * r_m) - 2.0 * c_m * w / j
     b_sigma = 2.0 * c_t * w * k_t * u_b / (j * r_m)
@@ -144,22 +155,33 @@ def propulsor_linearisation(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust):
     return Linearisation(a_f, b_sigma, w, ss.throttle, ss.reachable)
 
 
-def propulsor_speed_at_throttle(sigma, c_m, k_e, k_t, r_m, u_b):
+def propulsor_speed_at_throttle(sigma, c_m, k_e, k_t, r_m, u_b, *, check=True):
     """Steady speed of (A1) at throttle σ: positive root of ``c_M ϖ² + (K_tK_e/R_m) ϖ − K_t σ U_b/R_m``.
 
-    Uses ``ϖ = 2c/(b + sqrt(b² + 4ac))`` (no cancellation for small c_M).
+    Seed 002 (A2) solved for ϖ: :func:`~.powertrain.motor_speed_at_throttle` with the ESC output
+    ``σ U_b`` on the motor resistance alone (no ESC resistance, no no-load current), computed
+    without cancellation for small c_M.  ``check=False`` skips the input validation.
 
     Examples
     --------
     >>> round(float(propulsor_speed_at_throttle(1.0, 2e-7, 0.0107, 0.0107, 0.101, 12.0)), 1)
     959.2
     """
-    _require_positive(c_m=c_m, k_e=k_e, k_t=k_t, r_m=r_m, u_b=u_b)
-    _require_nonnegative(sigma=sigma)
-    a = np.asarray(c_m, dtype=float)
-    b = np.asarray(k_t) * k_e / r_m
-    c = np.asarray(k_t) * np.asarray(sigma) * u_b / r_m
-    return 2.0 * c / (b + np.sqrt(b * b + 4.0 * a * c))
+    if check:
+        _require_positive(c_m=c_m, k_e=k_e, k_t=k_t, r_m=r_m, u_b=u_b)
+        _require_nonnegative(sigma=sigma)
+    return motor_speed_at_throttle(sigma, u_b, r_m, c_m, k_e, k_t)
+
+
+def propulsor_thrust_at_throttle(sigma, c_t, c_m, k_e, k_t, r_m, u_b, *, check=True):
+    """Steady thrust of (A1) at throttle σ: eq. (7) at :func:`propulsor_speed_at_throttle`, N.
+
+    Examples
+    --------
+    >>> round(float(propulsor_thrust_at_throttle(1.0, 1.2e-5, 2e-7, 0.0107, 0.0107, 0.101, 12.0)), 3)
+    11.04
+    """
+    return rotor_thrust(propulsor_speed_at_throttle(sigma, c_m, k_e, k_t, r_m, u_b, check=check), c_t)
 
 
 @dataclass(frozen=True)
@@ -253,13 +275,6 @@ class Propulsor:
     def _esc_r(self) -> float:
         return 0.0 if self.esc is None else self.esc.resistance_ohm
 
-    def _table_mid_omega(self) -> float:
-        """Middle of a table propeller's rpm range in rad/s (any value for constant models)."""
-        if isinstance(self.propeller, TablePropeller):
-            lo, hi = self.propeller.table.rpm_range
-            return 0.5 * (lo + hi) / RPM_PER_RAD_S
-        return 0.0
-
     def _params(self):
         m = self.motor
         return m.k_e, m.k_t, m.resistance_ohm, self.inertia_kg_m2, self.battery_voltage_v
@@ -269,33 +284,24 @@ class Propulsor:
         _, c_m = self.propeller.coefficients(omega, rho)
         return propulsor_f_omega(omega, sigma, c_m, *self._params())
 
-    def _coefficients_at_thrust(self, thrust, rho, v_axial):
-        thrust = np.asarray(thrust, dtype=float)
+    def coefficients_at_thrust(self, thrust_n, rho, v_axial_m_s=0.0):
+        """Speed and propeller constants at rotor thrust ``thrust_n`` (N, array allowed).
+
+        ``(ϖ, c_T, c_M)`` with ``ϖ = sqrt(T/c_T(ϖ))`` (eq. (11)); for table propellers the fixed
+        point of :func:`~.powertrain.speed_fixed_point`.
+        """
+        thrust = np.asarray(thrust_n, dtype=float)
         _require_nonnegative(thrust_n=thrust)
-        if not isinstance(self.propeller, TablePropeller):
-            ct, cm = self.propeller.coefficients(np.zeros(thrust.shape), rho, v_axial)
-            return ct, cm
-        # fixed point w <- sqrt(T / c_T(w)), started in the middle of the table's rpm range (so a
-        # table with extrapolation = "error" is only queried where it has data, unless the
-        # solution itself lies outside)
-        ct, cm = self.propeller.coefficients(np.full(thrust.shape, self._table_mid_omega()), rho,
-                                             v_axial)
-        for _ in range(60):
-            w = np.sqrt(thrust / ct)
-            ct_new, cm = self.propeller.coefficients(w, rho, v_axial)
-            done = np.all(np.abs(ct_new - ct) <= 1e-13 * np.abs(ct))
-            ct = ct_new
-            if done:
-                break
-        return ct, cm
+        return speed_fixed_point(self.propeller, rho, lambda ct, cm: rotor_speed_at_thrust(thrust, ct),
+                                 thrust.shape, v_axial_m_s)
 
     def steady_state(self, thrust_n, rho, v_axial_m_s=0.0) -> PropulsorOperatingPoint:
         """Operating point at thrust ``thrust_n`` (N, array allowed): eqs. (11), (16)/(A2)."""
-        ct, cm = self._coefficients_at_thrust(thrust_n, rho, v_axial_m_s)
+        _, ct, cm = self.coefficients_at_thrust(thrust_n, rho, v_axial_m_s)
         ss = propulsor_steady_state(ct, cm, *self._params(), thrust_n)
         m = self.motor
-        i_m = motor_current(ss.torque_n_m, m.k_t, m.no_load_current_a)
-        u_m = motor_voltage(ss.omega_rad_s, i_m, m.k_e, m.resistance_ohm)
+        _, _, i_m, u_m, _ = motor_point(thrust_n, ct, cm, m.k_e, m.no_load_current_a, m.resistance_ohm,
+                                        self._esc_r)
         sig = esc_throttle(u_m, i_m, self._esc_r, self.battery_voltage_v)
         esc_max = np.inf if self.esc is None else self.esc.max_current_a
         return PropulsorOperatingPoint(
@@ -308,32 +314,30 @@ class Propulsor:
 
     def linearise(self, thrust_n, rho, v_axial_m_s=0.0) -> PropulsorLinearisation:
         """a_f, b_σ of seed 002 eq. (15) at the steady state of thrust ``thrust_n``."""
-        ct, cm = self._coefficients_at_thrust(thrust_n, rho, v_axial_m_s)
+        _, ct, cm = self.coefficients_at_thrust(thrust_n, rho, v_axial_m_s)
         lin = propulsor_linearisation(ct, cm, *self._params(), thrust_n)
         return PropulsorLinearisation(lin.a_f, lin.b_sigma, lin.omega_rad_s, lin.throttle,
                                       np.asarray(thrust_n, dtype=float), lin.reachable)
 
-    def speed_at_throttle(self, sigma, rho, v_axial_m_s=0.0):
-        """Steady speed of (A1) at throttle ``sigma`` (rad/s); tables by fixed point on c_M(ϖ)."""
+    def at_throttle(self, sigma, rho, v_axial_m_s=0.0):
+        """Steady speed and propeller constants of (A1) at throttle ``sigma``: ``(ϖ, c_T, c_M)``.
+
+        :func:`propulsor_speed_at_throttle`; table propellers by :func:`~.powertrain.speed_fixed_point`.
+        """
         sigma = np.asarray(sigma, dtype=float)
         k_e, k_t, r, _, u_b = self._params()
-        _, cm = self.propeller.coefficients(np.full(sigma.shape, self._table_mid_omega()), rho,
-                                            v_axial_m_s)
-        w = propulsor_speed_at_throttle(sigma, cm, k_e, k_t, r, u_b)
-        if isinstance(self.propeller, TablePropeller):
-            for _ in range(60):
-                _, cm = self.propeller.coefficients(w, rho, v_axial_m_s)
-                w_new = propulsor_speed_at_throttle(sigma, cm, k_e, k_t, r, u_b)
-                done = np.all(np.abs(w_new - w) <= 1e-12 * np.maximum(np.abs(w), 1.0))
-                w = w_new
-                if done:
-                    break
-        return w
+        return speed_fixed_point(
+            self.propeller, rho, lambda ct, cm: propulsor_speed_at_throttle(sigma, cm, k_e, k_t, r, u_b),
+            sigma.shape, v_axial_m_s)
+
+    def speed_at_throttle(self, sigma, rho, v_axial_m_s=0.0):
+        """Steady speed of (A1) at throttle ``sigma`` (rad/s); tables by fixed point on c_M(ϖ)."""
+        return self.at_throttle(sigma, rho, v_axial_m_s)[0]
 
     def thrust_at_throttle(self, sigma, rho, v_axial_m_s=0.0):
         """Steady thrust of (A1) at throttle ``sigma`` (N); σ = 1 gives the maximum thrust."""
-        w = self.speed_at_throttle(sigma, rho, v_axial_m_s)
-        return self.propeller.thrust(w, rho, v_axial_m_s)
+        w, ct, _ = self.at_throttle(sigma, rho, v_axial_m_s)
+        return rotor_thrust(w, ct)
 
     def to_dict(self) -> dict:
         return {"propeller": self.propeller.to_dict(), "motor": self.motor.to_dict(),
@@ -343,4 +347,4 @@ class Propulsor:
 
 __all__ = ["Propulsor", "PropulsorOperatingPoint", "PropulsorLinearisation", "SteadyState",
            "Linearisation", "propulsor_f_omega", "propulsor_steady_state", "propulsor_linearisation",
-           "propulsor_speed_at_throttle"]
+           "propulsor_speed_at_throttle", "propulsor_thrust_at_throttle"]
