@@ -95,12 +95,12 @@ import numpy as np
 from numba import njit
 
 from ..io.errors import InputError
-from .propulsion import NO_PROPULSION, propulsor_rates
+from .propulsion import NO_PROPULSION, propulsor_rates_into
 
 __all__ = [
     "PlantParams", "rhs_full", "rhs_seed", "step_full", "step_seed", "simulate_open_loop",
     "OpenLoopResult", "quat_to_rotation", "quat_from_euler", "euler_from_quat", "seed_from_full",
-    "full_from_seed", "hover_state_full", "hover_state_seed", "body_wrench", "omega_r", "rotor_outputs",
+    "full_from_seed", "hover_state_full", "hover_state_seed", "body_wrench", "omega_r", "rotor_outputs", "rotor_outputs_into",
 ]
 
 
@@ -320,6 +320,25 @@ def omega_r(omega_rotors, spins):
 
 # ----------------------------------------------------------------------------- rotors
 @njit(cache=True)
+def rotor_outputs_into(omega, cmd, P, buf):
+    """:func:`rotor_outputs` into ``buf`` (4, n): rows T, Q, dOmega/dt, scratch (no other allocation)."""
+    eff, c_t, c_q, tau, mode = P[7], P[8], P[9], P[10], P[13]
+    n = omega.shape[0]
+    if mode == 1:
+        propulsor_rates_into(omega, cmd, P[14], buf[0], buf[1], buf[2], buf[3])
+        for i in range(n):
+            buf[0, i] *= eff[i]
+            buf[1, i] *= eff[i]
+        return
+    for i in range(n):
+        om = omega[i]
+        om2 = om * abs(om)
+        buf[0, i] = eff[i] * c_t[i] * om2
+        buf[1, i] = eff[i] * c_q[i] * om2
+        buf[2, i] = (cmd[i] - om) / tau[i]
+
+
+@njit(cache=True)
 def rotor_outputs(omega, cmd, P):
     """Thrust ``T`` (N), drag torque ``Q`` (N m, both times the efficiency) and ``dOmega/dt`` (rad/s²).
 
@@ -327,25 +346,9 @@ def rotor_outputs(omega, cmd, P):
     eqs. (1), (2), (15)); mode 1: the parts-based propulsor on throttles ``cmd``
     (:func:`nrotor.model.propulsion.propulsor_rates`, seed 002 eqs. (7)-(9)).
     """
-    eff, c_t, c_q, tau, mode = P[7], P[8], P[9], P[10], P[13]
-    n = omega.shape[0]
-    T = np.empty(n)
-    Q = np.empty(n)
-    od = np.empty(n)
-    if mode == 1:
-        Tp, Mp, dw, _ = propulsor_rates(omega, cmd, P[14])
-        for i in range(n):
-            T[i] = eff[i] * Tp[i]
-            Q[i] = eff[i] * Mp[i]
-            od[i] = dw[i]
-        return T, Q, od
-    for i in range(n):
-        om = omega[i]
-        om2 = om * abs(om)
-        T[i] = eff[i] * c_t[i] * om2
-        Q[i] = eff[i] * c_q[i] * om2
-        od[i] = (cmd[i] - om) / tau[i]
-    return T, Q, od
+    buf = np.empty((4, omega.shape[0]))
+    rotor_outputs_into(omega, cmd, P, buf)
+    return buf[0].copy(), buf[1].copy(), buf[2].copy()
 
 
 # ----------------------------------------------------------------------------- full model
@@ -363,11 +366,21 @@ def rhs_full(x, omega_cmd, P):
     M0 = M1 = M2 = 0.0
     h0 = h1 = h2 = 0.0
     hd0 = hd1 = hd2 = 0.0
-    Ts, Qs, ods = rotor_outputs(x[13:13 + n], omega_cmd, P)
+    mode = P[13]
+    buf = np.empty((4, n if mode == 1 else 0))     # mode 0 computes inline (no call, no buffer)
+    if mode == 1:
+        rotor_outputs_into(x[13:13 + n], omega_cmd, P, buf)
     for i in range(n):
         om = x[13 + i]
-        T = Ts[i]
-        Q = Qs[i]
+        if mode == 1:
+            T = buf[0, i]
+            Q = buf[1, i]
+            od = buf[2, i]
+        else:
+            om2 = om * abs(om)
+            T = eff[i] * c_t[i] * om2
+            Q = eff[i] * c_q[i] * om2
+            od = (omega_cmd[i] - om) / tau[i]
         a0, a1, a2 = axes[i, 0], axes[i, 1], axes[i, 2]
         p0, p1, p2 = positions[i, 0], positions[i, 1], positions[i, 2]
         F0 += a0 * T
@@ -376,7 +389,6 @@ def rhs_full(x, omega_cmd, P):
         M0 += (p1 * a2 - p2 * a1) * T - spins[i] * Q * a0
         M1 += (p2 * a0 - p0 * a2) * T - spins[i] * Q * a1
         M2 += (p0 * a1 - p1 * a0) * T - spins[i] * Q * a2
-        od = ods[i]
         dx[13 + i] = od
         hs = J_r * spins[i] * om
         hds = J_r * spins[i] * od
@@ -451,15 +463,25 @@ def rhs_seed(x, omega_cmd, P):
     Mz = 0.0
     Om_r = 0.0
     Om_r_dot = 0.0
-    Ts, Qs, ods = rotor_outputs(x[12:12 + n], omega_cmd, P)
+    mode = P[13]
+    buf = np.empty((4, n if mode == 1 else 0))
+    if mode == 1:
+        rotor_outputs_into(x[12:12 + n], omega_cmd, P, buf)
     for i in range(n):
         Om = x[12 + i]
-        T = Ts[i]
+        if mode == 1:
+            T = buf[0, i]
+            Qi = buf[1, i]
+            od = buf[2, i]
+        else:
+            w2 = Om * abs(Om)
+            T = eff[i] * c_t[i] * w2
+            Qi = eff[i] * c_q[i] * w2
+            od = (omega_cmd[i] - Om) / tau[i]
         T_sum += T
         Mx -= positions[i, 1] * T          # -l T sin(phi_i)
         My += positions[i, 0] * T          # +l T cos(phi_i)
-        Mz += spins[i] * Qs[i]             # C_QT (-1)^i T^i
-        od = ods[i]
+        Mz += spins[i] * Qi                # C_QT (-1)^i T^i
         dx[12 + i] = od
         Om_r += spins[i] * Om              # eq. (16), as omega_r()
         Om_r_dot += spins[i] * od

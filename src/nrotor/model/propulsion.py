@@ -20,7 +20,7 @@ this model; no seed-000 ``thrust_coefficient`` / ``pwm_gain`` is needed.  Per ro
 With ``R_e = R_b = I_0 = 0`` this is seed 002 (A1) exactly, ``dϖ/dt = (K_t/R_m (σ U_b − K_e ϖ) − c_M ϖ²)/J``
 (:func:`nrotor.model.components.propulsor.propulsor_f_omega`, tested equal).  Its steady state with every
 rotor at the same throttle is the current chain of the performance evaluation
-(:func:`nrotor.analysis.performance_vec.uniform_throttle_point`, same equations solved for ``dϖ/dt = 0``;
+(:func:`nrotor.model.components.powertrain.uniform_throttle_point`, same equations solved for ``dϖ/dt = 0``;
 tested equal), so a simulated hover sits exactly at the evaluated hover point.
 
 Linearised about hover it is seed 002 eq. (13)-(15): ``ΔṪ = a_f ΔT + b_σ Δσ`` with
@@ -59,7 +59,7 @@ from numba import njit
 from ..io.errors import InputError
 from ..io.units import G0
 
-__all__ = ["PropulsorRotor", "propulsor_rates", "esc_input_voltage", "thrust_curve_throttle",
+__all__ = ["PropulsorRotor", "propulsor_rates", "propulsor_rates_into", "esc_input_voltage", "thrust_curve_throttle",
            "NO_PROPULSION", "OMEGA_GRID_POINTS", "THROTTLE_GRID_POINTS"]
 
 #: speed-grid points for rpm-dependent propeller coefficients (linear interpolation between them)
@@ -85,6 +85,50 @@ def esc_input_voltage(omega, sigma, k_e, r_s, u_b, r_b, i_other):
 
 
 @njit(cache=True)
+def propulsor_rates_into(omega, sigma, R, T, M, dw, cur):
+    """:func:`propulsor_rates` writing into ``T, M, dw, cur`` (n,) (no allocation; the simulation's hot path)."""
+    grid, ctg, cmg, k_e, k_t, r_s, i0, j, u_b, r_b, i_other = R
+    n = omega.shape[0]
+    # ESC input voltage (esc_input_voltage, inlined to avoid a clipped-throttle array)
+    num = u_b - r_b * i_other
+    den = 1.0
+    for i in range(n):
+        si = min(1.0, max(0.0, sigma[i]))
+        num += r_b * si * k_e * omega[i] / r_s
+        den += r_b * si * si / r_s
+    u_e = num / den
+    # the grid is uniform from 0 (:meth:`PropulsorRotor.build`): O(1) linear interpolation, held at the end
+    h = grid[1] - grid[0]
+    last = grid.shape[0] - 1
+    for i in range(n):
+        w = omega[i]
+        aw = abs(w)
+        x = aw / h
+        k = int(x)
+        if k >= last:
+            ct = ctg[last]
+            cm = cmg[last]
+        else:
+            f = x - k
+            ct = ctg[k] + f * (ctg[k + 1] - ctg[k])
+            cm = cmg[k] + f * (cmg[k + 1] - cmg[k])
+        w2 = w * aw
+        T[i] = ct * w2
+        M[i] = cm * w2
+        si = min(1.0, max(0.0, sigma[i]))
+        c = (si * u_e - k_e * w) / r_s
+        cur[i] = c
+        q = k_t * c - M[i]
+        if w > 0.0:
+            q -= k_t * i0
+        elif q <= k_t * i0:      # a stopped rotor stays stopped until the motor beats its friction
+            q = 0.0
+        else:
+            q -= k_t * i0
+        dw[i] = q / j
+
+
+@njit(cache=True)
 def propulsor_rates(omega, sigma, R):
     """Thrust (N), propeller torque (N m), speed derivative (rad/s²) and motor current (A) of n rotors.
 
@@ -99,36 +143,15 @@ def propulsor_rates(omega, sigma, R):
     Returns
     -------
     T, M, domega, current : (n,) arrays
-        Seed 002 eqs. (7)-(9) with the ESC, no-load current and battery sag of the module docstring.
+        Seed 002 eqs. (7)-(9) with the ESC, no-load current and battery sag of the module docstring
+        (ESC input voltage as :func:`esc_input_voltage`).
     """
-    grid, ctg, cmg, k_e, k_t, r_s, i0, j, u_b, r_b, i_other = R
     n = omega.shape[0]
-    s = np.empty(n)
-    for i in range(n):
-        s[i] = min(1.0, max(0.0, sigma[i]))
-    u_e = esc_input_voltage(omega, s, k_e, r_s, u_b, r_b, i_other)
     T = np.empty(n)
     M = np.empty(n)
     dw = np.empty(n)
     cur = np.empty(n)
-    for i in range(n):
-        w = omega[i]
-        aw = abs(w)
-        ct = np.interp(aw, grid, ctg)
-        cm = np.interp(aw, grid, cmg)
-        w2 = w * aw
-        T[i] = ct * w2
-        M[i] = cm * w2
-        c = (s[i] * u_e - k_e * w) / r_s
-        cur[i] = c
-        q = k_t * c - M[i]
-        if w > 0.0:
-            q -= k_t * i0
-        elif q <= k_t * i0:      # a stopped rotor stays stopped until the motor beats its friction
-            q = 0.0
-        else:
-            q -= k_t * i0
-        dw[i] = q / j
+    propulsor_rates_into(omega, sigma, R, T, M, dw, cur)
     return T, M, dw, cur
 
 
@@ -218,7 +241,7 @@ class PropulsorRotor:
     def build(cls, propeller, motor, esc, battery, atmosphere, n_rotors: int, weight_n: float,
               hover_thrust_n: float, other_current_a: float = 0.0, *, source=None) -> "PropulsorRotor":
         """From component objects; ``hover_thrust_n`` is the thrust per rotor at hover."""
-        from ..analysis.performance_vec import uniform_throttle_point
+        from .components.powertrain import speed_fixed_point, uniform_throttle_point
         from .components.propulsor import Propulsor
 
         rho = float(atmosphere.density_kg_m3)
@@ -226,20 +249,15 @@ class PropulsorRotor:
         hover = pr.steady_state(hover_thrust_n, rho)
         w_h = float(hover.omega_rad_s)
         r_e = 0.0 if esc is None else float(esc.resistance_ohm)
-        # static thrust curve: every rotor at throttle s (battery sag included); rpm-dependent
-        # coefficients by fixed point on the speed
+        # static thrust curve: every rotor at throttle s (battery sag included), the performance chain
+        # (uniform_throttle_point); rpm-dependent coefficients by the one fixed point of the power train
         s = np.linspace(0.0, 1.0, THROTTLE_GRID_POINTS)
-        args = (n_rotors, motor.k_e, motor.no_load_current_a, motor.resistance_ohm, r_e, battery.voltage_v,
+        args = (s, n_rotors)
+        rest = (motor.k_e, motor.no_load_current_a, motor.resistance_ohm, r_e, battery.voltage_v,
                 battery.resistance_ohm, other_current_a)
-        ct, cm = propeller.coefficients(np.full(s.shape, w_h), rho)
-        p = uniform_throttle_point(s, n_rotors, ct, cm, *args[1:])
-        for _ in range(100):
-            ct, cm = propeller.coefficients(np.maximum(p["omega"], 1e-9), rho)
-            q = uniform_throttle_point(s, n_rotors, ct, cm, *args[1:])
-            done = np.all(np.abs(q["omega"] - p["omega"]) <= 1e-12 * np.maximum(p["omega"], 1.0))
-            p = q
-            if done:
-                break
+        speed = lambda ct, cm: uniform_throttle_point(*args, ct, cm, *rest)["omega"]  # noqa: E731
+        _, ct, cm = speed_fixed_point(propeller, rho, speed, s.shape)
+        p = uniform_throttle_point(*args, ct, cm, *rest)
         thrust = np.asarray(p["thrust"], dtype=float)
         if not thrust[-1] > hover_thrust_n:
             raise InputError(f"the parts cannot hover this vehicle: full-throttle thrust {thrust[-1]:.3g} N per "
