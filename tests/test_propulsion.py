@@ -23,10 +23,12 @@ def quad():
 
 
 def _with(R, **kw):
-    names = ("grid", "ct", "cm", "k_e", "k_t", "r_s", "i0", "j", "u_b", "r_b", "i_other")
-    d = dict(zip(names, R))
-    d.update(kw)
-    return tuple(d[k] for k in names)
+    names = ("k_e", "k_t", "r_s", "i0", "j", "u_b", "r_b", "i_other")
+    R = R.copy()
+    for k, v in kw.items():
+        R[names.index(k)] = v
+    R[10], R[11] = 1.0 / R[2], 1.0 / R[4]       # the stored reciprocals of R_s and J
+    return R
 
 
 def test_reduces_to_seed002_A1(quad):
@@ -115,6 +117,13 @@ def test_thrust_curve_is_monotone_and_inverts(quad):
     s = r.throttle_for_thrust(t)
     np.testing.assert_allclose(np.interp(s, r.curve_throttle, r.curve_thrust_n), t, rtol=1e-12)
     assert r.throttle_for_thrust(r.hover_thrust_n) == pytest.approx(r.hover_throttle, rel=1e-12)
+    # the simulation's uniform-thrust table of the same inverse: within 1e-4 in throttle everywhere (largest
+    # at the start-up knee of the curve, where the rotor first overcomes I_0; 2049 points, linear pieces)
+    from nrotor.model.propulsion import throttle_from_table
+    tab = r.inverse_table
+    t = np.linspace(0.0, r.command_max, 1001)
+    err = [abs(throttle_from_table(x, tab) - r.throttle_for_thrust(x)) for x in t]
+    assert max(err) < 1e-4
 
 
 def test_plausible_reference_quad(quad):

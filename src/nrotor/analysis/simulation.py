@@ -64,7 +64,7 @@ from ..control.metrics import StepMetrics, step_metrics
 from ..control.plant import vehicle_distributor
 from ..model.dynamics import PlantParams, euler_from_quat, step_full, step_seed
 from ..io.errors import InputError
-from ..model.propulsion import rotor_model_for
+from ..model.propulsion import rotor_model_for, throttle_from_table
 from ..model.rotor import RotorModel
 from ..model.sensors import SensorConfig, complementary_step, gyro_lpf_step
 
@@ -129,7 +129,7 @@ def _reference_table(sc: Scenario, n_ticks: int, dt: float) -> np.ndarray:
 # ----------------------------------------------------------------------------- jitted loop
 @njit(cache=True)
 def _run(model, x0, n_ticks, substeps, dt, P, D, u_min, u_max, gain, offset, u_t,
-         gains, coef, scale, ref, angle_closed, alpha, comp_k, noise, curve_thrust, curve_throttle):
+         gains, coef, scale, ref, angle_closed, alpha, comp_k, noise, inverse_curve):
     n = D.shape[0]
     nx = x0.shape[0]
     xs = np.empty((n_ticks, nx))
@@ -185,7 +185,7 @@ def _run(model, x0, n_ticks, substeps, dt, P, D, u_min, u_max, gain, offset, u_t
         if P[13] == 1:
             # parts-based rotors: thrust commands -> throttles by the inverse static thrust curve
             for i in range(n):
-                omega_cmd[i] = np.interp(u[i], curve_thrust, curve_throttle)
+                omega_cmd[i] = throttle_from_table(u[i], inverse_curve)
         else:
             for i in range(n):
                 w = offset + gain * u[i]
@@ -407,10 +407,10 @@ def simulate(vehicle, scenario: str = "seed-steps", model: str = "full", duratio
     u_max = float(rm.command_max) if math.isfinite(rm.command_max) else 1e300
     if rm.kind == "propulsor":
         gain_rad, offset_rad = 0.0, 0.0
-        curve_t, curve_s = rm.curve_thrust_n, rm.curve_throttle
+        inverse_curve = rm.inverse_table
     else:
         gain_rad, offset_rad = float(rm.pwm_gain_rad_per_s), float(rm.pwm_offset_rad_per_s)
-        curve_t, curve_s = np.zeros(2), np.zeros(2)
+        inverse_curve = np.zeros(3)
     n = vehicle.n_rotors
     results = {}
     for sc in runs:
@@ -431,7 +431,7 @@ def simulate(vehicle, scenario: str = "seed-steps", model: str = "full", duratio
             x0[12:] = w_h
         xs, sig, ucmd = _run(0 if model == "full" else 1, x0, n_ticks, substeps, dt, P, D, u_min, u_max,
                              gain_rad, offset_rad, u_t, gains, coef, scale, ref, np.array(sc.angle_closed),
-                             sens.gyro_alpha, sens.complementary_k, noise, curve_t, curve_s)
+                             sens.gyro_alpha, sens.complementary_k, noise, inverse_curve)
         if not np.all(np.isfinite(xs)):
             raise InputError("the simulation diverged (unstable controller or plant)", file=vehicle.source,
                              field="control")

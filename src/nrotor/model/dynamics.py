@@ -21,7 +21,7 @@ jitted control loop can call them.  Parameters travel as one tuple ``P``
     arm        float        rod length l (largest hub distance), m
     mode       int          rotor model: 0 = seed 000 first-order lag (eq. (15)) on speed commands,
                             1 = parts-based propulsor (:mod:`nrotor.model.propulsion`) on throttles
-    R          tuple        mode 1: :meth:`nrotor.model.propulsion.PropulsorRotor.arrays`
+    R          (k,)         mode 1: :meth:`nrotor.model.propulsion.PropulsorRotor.arrays` (packed)
                             (c_T, c_M from its speed grid; c_t, c_q, tau above unused)
 
 The rotor command ``u`` (n,) is a speed command in rad/s for mode 0 and a throttle in [0, 1] for
@@ -88,19 +88,19 @@ True
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
 from numba import njit
 
 from ..io.errors import InputError
-from .propulsion import NO_PROPULSION, propulsor_rates_into
+from .propulsion import NO_PROPULSION, propulsor_rotor, propulsor_supply_voltage
 
 __all__ = [
     "PlantParams", "rhs_full", "rhs_seed", "step_full", "step_seed", "simulate_open_loop",
     "OpenLoopResult", "quat_to_rotation", "quat_from_euler", "euler_from_quat", "seed_from_full",
-    "full_from_seed", "hover_state_full", "hover_state_seed", "body_wrench", "omega_r", "rotor_outputs", "rotor_outputs_into",
+    "full_from_seed", "hover_state_full", "hover_state_seed", "body_wrench", "omega_r", "rotor_outputs",
 ]
 
 
@@ -128,7 +128,7 @@ class PlantParams:
     J_r: float
     arm: float
     mode: int = 0
-    propulsion: tuple = NO_PROPULSION
+    propulsion: np.ndarray = field(default_factory=NO_PROPULSION.copy)
     hover_speed: float = 0.0            #: mode 1: the propulsor's hover speed, rad/s
 
     @property
@@ -320,25 +320,6 @@ def omega_r(omega_rotors, spins):
 
 # ----------------------------------------------------------------------------- rotors
 @njit(cache=True)
-def rotor_outputs_into(omega, cmd, P, buf):
-    """:func:`rotor_outputs` into ``buf`` (4, n): rows T, Q, dOmega/dt, scratch (no other allocation)."""
-    eff, c_t, c_q, tau, mode = P[7], P[8], P[9], P[10], P[13]
-    n = omega.shape[0]
-    if mode == 1:
-        propulsor_rates_into(omega, cmd, P[14], buf[0], buf[1], buf[2], buf[3])
-        for i in range(n):
-            buf[0, i] *= eff[i]
-            buf[1, i] *= eff[i]
-        return
-    for i in range(n):
-        om = omega[i]
-        om2 = om * abs(om)
-        buf[0, i] = eff[i] * c_t[i] * om2
-        buf[1, i] = eff[i] * c_q[i] * om2
-        buf[2, i] = (cmd[i] - om) / tau[i]
-
-
-@njit(cache=True)
 def rotor_outputs(omega, cmd, P):
     """Thrust ``T`` (N), drag torque ``Q`` (N m, both times the efficiency) and ``dOmega/dt`` (rad/s²).
 
@@ -346,9 +327,26 @@ def rotor_outputs(omega, cmd, P):
     eqs. (1), (2), (15)); mode 1: the parts-based propulsor on throttles ``cmd``
     (:func:`nrotor.model.propulsion.propulsor_rates`, seed 002 eqs. (7)-(9)).
     """
-    buf = np.empty((4, omega.shape[0]))
-    rotor_outputs_into(omega, cmd, P, buf)
-    return buf[0].copy(), buf[1].copy(), buf[2].copy()
+    eff, c_t, c_q, tau, mode = P[7], P[8], P[9], P[10], P[13]
+    n = omega.shape[0]
+    T = np.empty(n)
+    Q = np.empty(n)
+    od = np.empty(n)
+    u_e = propulsor_supply_voltage(omega, cmd, P[14]) if mode == 1 else 0.0
+    for i in range(n):
+        T[i], Q[i], od[i] = _rotor(omega[i], cmd[i], u_e, i, P)
+    return T, Q, od
+
+
+@njit(cache=True, inline="always")
+def _rotor(om, cmd, u_e, i, P):
+    """One rotor of :func:`rotor_outputs` (scalars; inlined into the right-hand sides)."""
+    eff = P[7][i]
+    if P[13] == 1:
+        T, M, od, _ = propulsor_rotor(om, cmd, u_e, P[14])
+        return eff * T, eff * M, od
+    om2 = om * abs(om)
+    return eff * P[8][i] * om2, eff * P[9][i] * om2, (cmd - om) / P[10][i]
 
 
 # ----------------------------------------------------------------------------- full model
@@ -366,21 +364,10 @@ def rhs_full(x, omega_cmd, P):
     M0 = M1 = M2 = 0.0
     h0 = h1 = h2 = 0.0
     hd0 = hd1 = hd2 = 0.0
-    mode = P[13]
-    buf = np.empty((4, n if mode == 1 else 0))     # mode 0 computes inline (no call, no buffer)
-    if mode == 1:
-        rotor_outputs_into(x[13:13 + n], omega_cmd, P, buf)
+    u_e = propulsor_supply_voltage(x[13:13 + n], omega_cmd, P[14]) if P[13] == 1 else 0.0
     for i in range(n):
         om = x[13 + i]
-        if mode == 1:
-            T = buf[0, i]
-            Q = buf[1, i]
-            od = buf[2, i]
-        else:
-            om2 = om * abs(om)
-            T = eff[i] * c_t[i] * om2
-            Q = eff[i] * c_q[i] * om2
-            od = (omega_cmd[i] - om) / tau[i]
+        T, Q, od = _rotor(om, omega_cmd[i], u_e, i, P)
         a0, a1, a2 = axes[i, 0], axes[i, 1], axes[i, 2]
         p0, p1, p2 = positions[i, 0], positions[i, 1], positions[i, 2]
         F0 += a0 * T
@@ -463,21 +450,10 @@ def rhs_seed(x, omega_cmd, P):
     Mz = 0.0
     Om_r = 0.0
     Om_r_dot = 0.0
-    mode = P[13]
-    buf = np.empty((4, n if mode == 1 else 0))
-    if mode == 1:
-        rotor_outputs_into(x[12:12 + n], omega_cmd, P, buf)
+    u_e = propulsor_supply_voltage(x[12:12 + n], omega_cmd, P[14]) if P[13] == 1 else 0.0
     for i in range(n):
         Om = x[12 + i]
-        if mode == 1:
-            T = buf[0, i]
-            Qi = buf[1, i]
-            od = buf[2, i]
-        else:
-            w2 = Om * abs(Om)
-            T = eff[i] * c_t[i] * w2
-            Qi = eff[i] * c_q[i] * w2
-            od = (omega_cmd[i] - Om) / tau[i]
+        T, Qi, od = _rotor(Om, omega_cmd[i], u_e, i, P)
         T_sum += T
         Mx -= positions[i, 1] * T          # -l T sin(phi_i)
         My += positions[i, 0] * T          # +l T cos(phi_i)
@@ -508,6 +484,7 @@ def step_seed(x, omega_cmd, dt, P):
     k3 = rhs_seed(x + 0.5 * dt * k2, omega_cmd, P)
     k4 = rhs_seed(x + dt * k3, omega_cmd, P)
     return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
 
 
 # ----------------------------------------------------------------------------- state mapping

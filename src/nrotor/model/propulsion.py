@@ -59,8 +59,8 @@ from numba import njit
 from ..io.errors import InputError
 from ..io.units import G0
 
-__all__ = ["PropulsorRotor", "propulsor_rates", "propulsor_rates_into", "esc_input_voltage", "thrust_curve_throttle",
-           "NO_PROPULSION", "OMEGA_GRID_POINTS", "THROTTLE_GRID_POINTS"]
+__all__ = ["PropulsorRotor", "propulsor_rates", "propulsor_rotor", "propulsor_supply_voltage", "esc_input_voltage", "thrust_curve_throttle",
+           "NO_PROPULSION", "inverse_thrust_table", "throttle_from_table", "OMEGA_GRID_POINTS", "THROTTLE_GRID_POINTS"]
 
 #: speed-grid points for rpm-dependent propeller coefficients (linear interpolation between them)
 OMEGA_GRID_POINTS = 512
@@ -76,56 +76,65 @@ def esc_input_voltage(omega, sigma, k_e, r_s, u_b, r_b, i_other):
     Solves ``U_e = U_b − R_b (Σ σ_i i_i + I_other)`` with ``i_i = (σ_i U_e − K_e ϖ_i)/R_s`` (seed 002 eq. (9)
     with ESC and battery resistance), which is linear in ``U_e``.  Volts.
     """
-    num = u_b - r_b * i_other
-    den = 1.0
+    g = r_b / r_s
+    num = 0.0
+    den = 0.0
     for i in range(omega.shape[0]):
-        num += r_b * sigma[i] * k_e * omega[i] / r_s
-        den += r_b * sigma[i] * sigma[i] / r_s
-    return num / den
+        si = min(1.0, max(0.0, sigma[i]))       # the ESC clips its command to [0, 1]
+        num += si * omega[i]
+        den += si * si
+    return (u_b - r_b * i_other + g * k_e * num) / (1.0 + g * den)
+
+
+#: layout of the packed parameter vector ``R`` (:meth:`PropulsorRotor.arrays`): scalars, then the c_T and
+#: c_M grids (``R[N_SCALARS:N_SCALARS + G]``, ``R[N_SCALARS + G:]``) on the uniform speed grid ``k h``
+#: (reciprocals stored so the hot path multiplies instead of dividing)
+R_K_E, R_K_T, R_R_S, R_I0, R_J, R_U_B, R_R_B, R_I_OTHER, R_INV_H, R_G, R_INV_R_S, R_INV_J = range(12)
+N_SCALARS = 12
 
 
 @njit(cache=True)
-def propulsor_rates_into(omega, sigma, R, T, M, dw, cur):
-    """:func:`propulsor_rates` writing into ``T, M, dw, cur`` (n,) (no allocation; the simulation's hot path)."""
-    grid, ctg, cmg, k_e, k_t, r_s, i0, j, u_b, r_b, i_other = R
-    n = omega.shape[0]
-    # ESC input voltage (esc_input_voltage, inlined to avoid a clipped-throttle array)
-    num = u_b - r_b * i_other
-    den = 1.0
-    for i in range(n):
-        si = min(1.0, max(0.0, sigma[i]))
-        num += r_b * si * k_e * omega[i] / r_s
-        den += r_b * si * si / r_s
-    u_e = num / den
+def propulsor_supply_voltage(omega, sigma, R):
+    """:func:`esc_input_voltage` with the parameters of ``R`` (:meth:`PropulsorRotor.arrays`), V."""
+    return esc_input_voltage(omega, sigma, R[0], R[2], R[5], R[6], R[7])
+
+
+@njit(cache=True)
+def propulsor_rotor(w, sigma, u_e, R):
+    """One rotor: thrust (N), propeller torque (N m), ``dϖ/dt`` (rad/s²) and motor current (A).
+
+    ``u_e`` is the ESC input voltage (:func:`propulsor_supply_voltage`).  Seed 002 eqs. (7)-(9):
+    ``T = c_T(ϖ) ϖ|ϖ|``, ``M = c_M(ϖ) ϖ|ϖ|``, ``i = (σ U_e − K_e ϖ)/R_s``,
+    ``J dϖ/dt = K_t (i − I_0) − M`` (no-load current only while turning).  Scalars only, no allocation:
+    the simulation's plant calls it inside its right-hand side.
+    """
+    k_e, k_t, i0, inv_h, inv_r_s, inv_j = R[0], R[1], R[3], R[8], R[10], R[11]
+    g = int(R[9])
     # the grid is uniform from 0 (:meth:`PropulsorRotor.build`): O(1) linear interpolation, held at the end
-    h = grid[1] - grid[0]
-    last = grid.shape[0] - 1
-    for i in range(n):
-        w = omega[i]
-        aw = abs(w)
-        x = aw / h
-        k = int(x)
-        if k >= last:
-            ct = ctg[last]
-            cm = cmg[last]
-        else:
-            f = x - k
-            ct = ctg[k] + f * (ctg[k + 1] - ctg[k])
-            cm = cmg[k] + f * (cmg[k + 1] - cmg[k])
-        w2 = w * aw
-        T[i] = ct * w2
-        M[i] = cm * w2
-        si = min(1.0, max(0.0, sigma[i]))
-        c = (si * u_e - k_e * w) / r_s
-        cur[i] = c
-        q = k_t * c - M[i]
-        if w > 0.0:
-            q -= k_t * i0
-        elif q <= k_t * i0:      # a stopped rotor stays stopped until the motor beats its friction
-            q = 0.0
-        else:
-            q -= k_t * i0
-        dw[i] = q / j
+    last = g - 1
+    aw = abs(w)
+    x = aw * inv_h
+    k = int(x)
+    if k >= last:
+        ct = R[12 + last]
+        cm = R[12 + g + last]
+    else:
+        f = x - k
+        ct = R[12 + k] + f * (R[13 + k] - R[12 + k])
+        cm = R[12 + g + k] + f * (R[13 + g + k] - R[12 + g + k])
+    w2 = w * aw
+    T = ct * w2
+    M = cm * w2
+    si = min(1.0, max(0.0, sigma))
+    c = (si * u_e - k_e * w) * inv_r_s
+    q = k_t * c - M
+    if w > 0.0:
+        q -= k_t * i0
+    elif q <= k_t * i0:      # a stopped rotor stays stopped until the motor beats its friction
+        q = 0.0
+    else:
+        q -= k_t * i0
+    return T, M, q * inv_j, c
 
 
 @njit(cache=True)
@@ -136,9 +145,9 @@ def propulsor_rates(omega, sigma, R):
     ----------
     omega : (n,) rotor speeds, rad/s
     sigma : (n,) throttles (clipped to [0, 1])
-    R : tuple
-        :meth:`PropulsorRotor.arrays`: ``(omega_grid, ct_grid, cm_grid, k_e, k_t, r_s, i0, j, u_b, r_b,
-        i_other)``.
+    R : ndarray
+        :meth:`PropulsorRotor.arrays`: ``[K_e, K_t, R_s, I_0, J, U_b, R_b, I_other, 1/h, G, 1/R_s, 1/J,
+        c_T grid (G), c_M grid (G)]`` (speed grid ``k h``, ``k = 0..G-1``).
 
     Returns
     -------
@@ -151,17 +160,48 @@ def propulsor_rates(omega, sigma, R):
     M = np.empty(n)
     dw = np.empty(n)
     cur = np.empty(n)
-    propulsor_rates_into(omega, sigma, R, T, M, dw, cur)
+    u_e = propulsor_supply_voltage(omega, sigma, R)
+    for i in range(n):
+        T[i], M[i], dw[i], cur[i] = propulsor_rotor(omega[i], sigma[i], u_e, R)
     return T, M, dw, cur
 
 
 #: the propulsion tuple of a plant without parts-based rotors (seed-000 form); never evaluated
-NO_PROPULSION = (np.zeros(2), np.zeros(2), np.zeros(2), 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0)
+NO_PROPULSION = np.array([1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 2.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
 
 
 def thrust_curve_throttle(thrust_n, curve_thrust_n, curve_throttle):
     """Throttle for a thrust command by the inverse static map (clipped to the curve's ends)."""
     return np.interp(thrust_n, curve_thrust_n, curve_throttle)
+
+
+#: points of the inverse thrust curve tabulated on a uniform thrust grid for the simulation's O(1) lookup
+INVERSE_CURVE_POINTS = 2049
+
+
+def inverse_thrust_table(curve_thrust_n, curve_throttle, points: int = INVERSE_CURVE_POINTS) -> np.ndarray:
+    """``[1/dT, sigma(0), sigma(dT), ..., sigma(T_max)]``: the inverse static map on a uniform thrust grid.
+
+    Sampled from :func:`thrust_curve_throttle`; :func:`throttle_from_table` reads it in O(1).  With 2049
+    points the re-interpolation moves the throttle by < 1e-4 (tested; largest at the start-up knee).
+    """
+    t = np.linspace(0.0, float(curve_thrust_n[-1]), points)
+    return np.ascontiguousarray(np.concatenate(([1.0 / (t[1] - t[0])],
+                                                thrust_curve_throttle(t, curve_thrust_n, curve_throttle))))
+
+
+@njit(cache=True)
+def throttle_from_table(thrust_n, table):
+    """Throttle for a thrust command from :func:`inverse_thrust_table` (linear, clipped to its ends)."""
+    last = table.shape[0] - 2
+    if thrust_n <= 0.0:
+        return table[1]
+    x = thrust_n * table[0]
+    k = int(x)
+    if k >= last:
+        return table[1 + last]
+    f = x - k
+    return table[1 + k] + f * (table[2 + k] - table[1 + k])
 
 
 # ----------------------------------------------------------------------------- the rotor model
@@ -344,12 +384,20 @@ class PropulsorRotor:
         return thrust_curve_throttle(np.asarray(thrust_n, dtype=float), self.curve_thrust_n,
                                      self.curve_throttle)[()]
 
-    def arrays(self) -> tuple:
-        """The tuple ``R`` of :func:`propulsor_rates`."""
+    @property
+    def inverse_table(self) -> np.ndarray:
+        """The inverse thrust curve on a uniform thrust grid (:func:`inverse_thrust_table`)."""
+        return inverse_thrust_table(self.curve_thrust_n, self.curve_throttle)
+
+    def arrays(self) -> np.ndarray:
+        """The packed parameter vector ``R`` of :func:`propulsor_rates` (one array: cheap to pass)."""
         m = self.motor
-        return (self.omega_grid, self.ct_grid, self.cm_grid, float(m.k_e), float(m.k_t),
-                self.series_resistance_ohm, float(m.no_load_current_a), self.inertia_kg_m2,
-                float(self.battery.voltage_v), float(self.battery.resistance_ohm), float(self.other_current_a))
+        g = self.omega_grid
+        head = [float(m.k_e), float(m.k_t), self.series_resistance_ohm, float(m.no_load_current_a),
+                self.inertia_kg_m2, float(self.battery.voltage_v), float(self.battery.resistance_ohm),
+                float(self.other_current_a), 1.0 / float(g[1] - g[0]), float(g.shape[0]),
+                1.0 / self.series_resistance_ohm, 1.0 / self.inertia_kg_m2]
+        return np.ascontiguousarray(np.concatenate((head, self.ct_grid, self.cm_grid)))
 
     def to_dict(self) -> dict:
         """JSON-safe summary (the hover point, time constant and command range)."""
