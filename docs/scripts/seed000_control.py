@@ -16,7 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from nrotor.control.cascade import CascadeConfig
-from nrotor.control.design import design_gains
+from nrotor.control.gains import select_gains
 from nrotor.control.plant import loop_tfs
 from nrotor.analysis.identify import identify, step_response_metrics
 from nrotor.report.plots import plot_fig7, plot_steps
@@ -81,7 +81,7 @@ def main() -> None:
     print("\n== phase-margin design (PM >= 60 deg, GM >= 6 dB) ==")
     for f in ("mikrokopter_quad.toml", "hexacopter.toml", "octocopter.toml"):
         v = load_vehicle(ROOT / "examples" / f)
-        d = design_gains(v)
+        d = select_gains(v)
         s = simulate(v, "seed-steps", controller=d.config)
         print(f"  {v.name} (n = {v.n_rotors}), inertia {[round(x, 5) for x in v.mass.diagonal]} kg m^2:")
         for name, lp in d.loops.items():

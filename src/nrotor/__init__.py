@@ -11,7 +11,7 @@ The package is layered (imports go downwards only, checked by ``lint-imports``):
     report/          plots and HTML reports
     design/          catalogues, studies, screening, search, engine, store, Pareto
     analysis/        closed-loop simulation, performance evaluation, gain tuning, identification
-    control/         discrete controllers, loop transfer functions, gain design
+    control/         discrete controllers, loop transfer functions, gain tuning
     controllability/ DOC (N-step and continuous), ACAI, Gramian
     model/           vehicle, effectiveness matrix and distributors, trim, propulsion physics,
                      rotor and rigid-body dynamics, sensors, linear models; components/

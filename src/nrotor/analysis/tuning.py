@@ -1,8 +1,8 @@
 """Attitude gains designed for a vehicle: the default spec, the ``[control]`` table, ``nrotor tune``.
 
 A vehicle file without controller gains (no ``[control]`` table, or one without ``preset`` and loop
-tables) is flown with gains from :func:`tune`, which calls the gain design of
-:func:`nrotor.control.design.design_gains` (seed 000 §5: "the controller gains were chosen so that the
+tables) is flown with gains from :func:`tune`, which calls the gain selection of
+:func:`nrotor.control.gains.select_gains` (seed 000 §5: "the controller gains were chosen so that the
 phase margin would be higher than 60 deg") with this **default spec**:
 
 * phase margin ``>= 60 deg`` (the seed's rule) and gain margin ``>= 6 dB`` in every loop;
@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from ..control.cascade import LOOPS, CascadeConfig
-from ..control.design import design_gains
+from ..control.gains import select_gains
 from ..io.errors import InputError
 from ..model.propulsion import rotor_model_for
 
@@ -57,13 +57,13 @@ SHAPE_SCALES = tuple(float(x) for x in np.logspace(-1.5, 0.5, 9))
 
 @dataclass(frozen=True)
 class TuneResult:
-    """Designed gains and how they meet the spec.
+    """Tuned gains and how they meet the spec.
 
     Attributes
     ----------
     config : CascadeConfig
         The designed controller (Table 2 shapes, designed ``P``).
-    loops : dict of LoopDesign
+    loops : dict of LoopSelection
         Per loop: ``p``, ``phase_margin_deg``, ``gain_margin_db``, ``crossover_rad_per_s``,
         ``bandwidth_rad_per_s``, ``stable``, ``limited_by``.
     pm_deg, gm_db : float
@@ -87,7 +87,7 @@ class TuneResult:
     def to_toml(self) -> str:
         """The gains as a vehicle-file ``[control]`` table (Table 2 block shapes written out)."""
         c = self.config
-        lines = ["[control]", f"# designed by nrotor tune: PM >= {self.pm_deg:g} deg, GM >= {self.gm_db:g} dB, "
+        lines = ["[control]", f"# tuned by nrotor tune: PM >= {self.pm_deg:g} deg, GM >= {self.gm_db:g} dB, "
                  f"crossover <= {self.max_crossover_rad_per_s:.4g} rad/s (= {BANDWIDTH_FACTOR:g}/tau, "
                  f"tau = {self.time_constant_s:.4g} s)",
                  f"sample_rate_hz = {c.sample_rate_hz:.10g}",
@@ -125,7 +125,7 @@ class TuneResult:
 def tune(vehicle, *, pm_deg: float = DEFAULT_PM_DEG, gm_db: float = DEFAULT_GM_DB,
          bandwidth_factor: float = BANDWIDTH_FACTOR, rotor_model=None,
          template: CascadeConfig | None = None) -> TuneResult:
-    """Design the five attitude gains of ``vehicle`` for the default (or a given) spec.
+    """Tune the five attitude gains of ``vehicle`` for the default (or a given) spec.
 
     Parameters
     ----------
@@ -154,7 +154,7 @@ def tune(vehicle, *, pm_deg: float = DEFAULT_PM_DEG, gm_db: float = DEFAULT_GM_D
             template = CascadeConfig(template.loops, rate, template.angle_output_scale, template.preset)
     tau = float(rm.time_constant_s)
     w_max = bandwidth_factor / tau
-    d = design_gains(vehicle, rm, template, pm_deg=pm_deg, gm_db=gm_db, max_crossover_rad_per_s=w_max,
+    d = select_gains(vehicle, rm, template, pm_deg=pm_deg, gm_db=gm_db, max_crossover_rad_per_s=w_max,
                      gain_range=GAIN_RANGE, n_grid=GAIN_GRID, shape_scales=SHAPE_SCALES)
     cfg = CascadeConfig(d.config.loops, d.config.sample_rate_hz, d.config.angle_output_scale, None)
     return TuneResult(cfg, d.loops, float(pm_deg), float(gm_db), float(w_max), tau, rm.kind)

@@ -1,6 +1,6 @@
 """``nrotor tune VEHICLE.toml [--pm DEG] [--gm DB] [--bandwidth-factor K] [--write FILE] [--json]``.
 
-Designs the five attitude gains of a vehicle (:func:`nrotor.analysis.tuning.tune`: the largest gains
+Tunes the five attitude gains of a vehicle (:func:`nrotor.analysis.tuning.tune`: the largest gains
 with phase margin >= ``--pm`` (default 60 deg, seed 000 §5), gain margin >= ``--gm`` (6 dB) and every
 crossover <= ``K / tau`` (K = 2, tau the rotor time constant)) and prints them as a ``[control]`` table
 to paste into the vehicle file.  ``--write FILE`` saves a copy of the vehicle file with that table
@@ -23,7 +23,7 @@ from ..io.errors import InputError
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "tune", help="attitude gains designed for the vehicle (phase margin, bandwidth)",
-        description="Design the cascaded attitude gains for a vehicle and print them as a [control] table.")
+        description="Tune the cascaded attitude gains for a vehicle and print them as a [control] table.")
     p.add_argument("vehicle", metavar="VEHICLE.toml", help="vehicle file ([rotor] constants or the parts)")
     p.add_argument("--pm", metavar="DEG", default="60", help="minimum phase margin, deg (default 60)")
     p.add_argument("--gm", metavar="DB", default="6", help="minimum gain margin, dB (default 6)")

@@ -1,9 +1,9 @@
-"""Gain design for any n from the linearised model (seed 000 §5: phase margin > 60 deg).
+"""Gain selection (tuning) for any n from the linearised model (seed 000 §5: phase margin > 60 deg).
 
 Two rules, both working on the discrete loop transfer functions of
 :func:`nrotor.control.plant.loop_tfs`:
 
-:func:`design_gains`
+:func:`select_gains`
     Keeps the *shape* of each Table 2 block (the I zero and the D lead) and
     chooses each loop's proportional gain ``P`` as the largest one (highest
     crossover, hence bandwidth) whose loop gain still has phase margin
@@ -26,7 +26,7 @@ Examples
 >>> from pathlib import Path
 >>> from nrotor.model.vehicle import load_vehicle
 >>> v = load_vehicle(Path(__file__).resolve().parents[3] / "examples" / "mikrokopter_quad.toml")
->>> d = design_gains(v, pm_deg=60.0)
+>>> d = select_gains(v, pm_deg=60.0)
 >>> all(x.phase_margin_deg >= 59.9 and x.stable for x in d.loops.values())
 True
 """
@@ -44,14 +44,14 @@ from ..model.rotor import RotorModel
 from .cascade import LOOPS, CascadeConfig
 from .plant import LinearPlant, freq_response, linear_plant, loop_tfs
 
-__all__ = ["LoopDesign", "DesignResult", "design_gains", "scale_gains", "scale_block_frequencies"]
+__all__ = ["LoopSelection", "GainSelection", "select_gains", "scale_gains", "scale_block_frequencies"]
 
 _ORDER = ("roll_rate", "pitch_rate", "yaw_rate", "roll_angle", "pitch_angle")
 
 
 @dataclass(frozen=True)
-class LoopDesign:
-    """Design outcome for one loop.
+class LoopSelection:
+    """Selected gain and margins of one loop.
 
     Attributes
     ----------
@@ -86,8 +86,8 @@ class LoopDesign:
 
 
 @dataclass(frozen=True)
-class DesignResult:
-    """Designed controller and per-loop margins."""
+class GainSelection:
+    """Selected controller and per-loop margins."""
 
     config: CascadeConfig
     loops: dict
@@ -163,10 +163,10 @@ def _margins_vs_gain(L0, ks, dt, with_crossover=False):
     return np.array(pms), np.array(gms)
 
 
-def design_gains(vehicle, rotor_model: RotorModel | None = None, template: CascadeConfig | None = None, *,
+def select_gains(vehicle, rotor_model: RotorModel | None = None, template: CascadeConfig | None = None, *,
                  pm_deg: float = 60.0, gm_db: float = 6.0, gain_range: tuple = (0.02, 50.0),
                  n_grid: int = 241, sensors=None, max_crossover_rad_per_s: float = math.inf,
-                 shape_scales=(1.0,)) -> DesignResult:
+                 shape_scales=(1.0,)) -> GainSelection:
     """Choose the five proportional gains for a phase-margin spec (see module docstring).
 
     Parameters
@@ -193,7 +193,7 @@ def design_gains(vehicle, rotor_model: RotorModel | None = None, template: Casca
 
     Returns
     -------
-    DesignResult
+    GainSelection
     """
     if not (0 < pm_deg < 90):
         raise InputError("phase-margin spec must be between 0 and 90 deg", field="pm_deg", value=pm_deg)
@@ -245,10 +245,10 @@ def design_gains(vehicle, rotor_model: RotorModel | None = None, template: Casca
     loops = {}
     for name in LOOPS:
         m = tfs[name].margins()
-        loops[name] = LoopDesign(name, cfg.loop(name).p, m["phase_margin_deg"], m["gain_margin_db"],
+        loops[name] = LoopSelection(name, cfg.loop(name).p, m["phase_margin_deg"], m["gain_margin_db"],
                                  m["gain_crossover_rad_per_s"], tfs[name].bandwidth_rad_per_s(),
                                  tfs[name].is_stable(), limited[name])
-    return DesignResult(cfg, loops, float(pm_deg), float(gm_db), plant)
+    return GainSelection(cfg, loops, float(pm_deg), float(gm_db), plant)
 
 
 def scale_gains(reference_vehicle, reference_rotor: RotorModel, config: CascadeConfig, vehicle,

@@ -8,7 +8,7 @@ import pytest
 
 from nrotor import InputError
 from nrotor.control.cascade import CascadeConfig
-from nrotor.control.design import design_gains, scale_gains
+from nrotor.control.gains import select_gains, scale_gains
 from nrotor.control.plant import loop_tfs
 from nrotor.model.rotor import RotorModel
 from nrotor.analysis.simulation import simulate
@@ -21,7 +21,7 @@ FILES = {4: "mikrokopter_quad.toml", 6: "hexacopter.toml", 8: "octocopter.toml"}
 @pytest.mark.parametrize("n", [4, 6, 8])
 def test_designed_gains_meet_phase_margin_and_fly(n):
     v = load_vehicle(EXAMPLES / FILES[n])
-    d = design_gains(v, pm_deg=60.0, gm_db=6.0)
+    d = select_gains(v, pm_deg=60.0, gm_db=6.0)
     for name, lp in d.loops.items():
         # margins re-measured by python-control on the final loops; the design's own grid search is
         # 6000 log-spaced frequencies, so allow 0.5 deg of grid error.
@@ -68,9 +68,9 @@ def test_scaled_gains_reproduce_reference_loop_gains_and_example_files():
 def test_design_rejects_bad_specs():
     v = load_vehicle(EXAMPLES / FILES[4])
     with pytest.raises(InputError, match="between 0 and 90"):
-        design_gains(v, pm_deg=95)
+        select_gains(v, pm_deg=95)
     with pytest.raises(InputError, match="no gain"):
-        design_gains(v, pm_deg=89.0, gain_range=(0.5, 2.0), n_grid=5)
+        select_gains(v, pm_deg=89.0, gain_range=(0.5, 2.0), n_grid=5)
 
 
 def test_coaxial_layout_uses_general_distributor_and_designed_gains_fly():
@@ -83,7 +83,7 @@ def test_coaxial_layout_uses_general_distributor_and_designed_gains_fly():
     for k in ("roll_rate", "pitch_rate", "yaw_rate"):
         data["control"].pop(k)
     v = Vehicle.from_dict(data, source="coax.toml")
-    d = design_gains(v)
+    d = select_gains(v)
     assert all(lp.phase_margin_deg >= 59.5 and lp.stable for lp in d.loops.values())
     r = simulate(v, "seed-steps", controller=d.config)
     for loop, m in r.metrics.items():
