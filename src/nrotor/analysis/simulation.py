@@ -10,7 +10,7 @@ One ``@njit`` loop runs, per control tick (``dt = 1/487 s``):
    :func:`nrotor.model.allocation.distribute`), the ``C_pwm`` map to steady rotor
    speeds, held for the tick (zero-order hold);
 4. ``substeps`` RK4 steps of the plant -- the full rigid-body model
-   (:func:`nrotor.model.dynamics.step_full`) or the seed's eqs. (17)-(22)
+   (:func:`nrotor.model.dynamics.step_full`) or the seed's eqs. (15)-(22)
    (:func:`nrotor.model.dynamics.step_seed`), both with the rotor lag (15) inside.
 
 The collective command ``U_T`` is held at the hover value (seed 000 controls
@@ -358,7 +358,7 @@ def simulate(vehicle, scenario: str = "seed-steps", model: str = "full", duratio
         and ``[sensors]``.
     scenario : {"seed-steps", "seed-fig7"}
     model : {"full", "seed"}
-        Full rigid-body model or seed 000 eqs. (17)-(22).
+        Full rigid-body model or seed 000 eqs. (15)-(22).
     duration : float, optional
         Length of each run, s (default per scenario).
     seed : int, optional

@@ -27,7 +27,7 @@ def register(subparsers) -> None:
     p.add_argument("--scenario", default="seed-steps", choices=("seed-steps", "seed-fig7"),
                    help="seed-steps: each single-loop test; seed-fig7: the multi-step sequence")
     p.add_argument("--model", default="full", choices=("full", "seed"),
-                   help="full rigid-body model (default) or seed 000 eqs. (17)-(22)")
+                   help="full rigid-body model (default) or seed 000 eqs. (15)-(22)")
     p.add_argument("--duration", metavar="SECONDS", default=None, help="length of each run, s")
     p.add_argument("--seed", metavar="N", default=None, help="sensor-noise seed (integer)")
     p.add_argument("--plot", metavar="FILE.png", default=None, help="draw the responses like seed Figs. 5-7")

@@ -6,9 +6,10 @@ this model; no seed-000 ``thrust_coefficient`` / ``pwm_gain`` is needed.  Per ro
 
 * ESC (seed 002 §III.B.2): output voltage ``σ_i U_e`` from the ESC input (battery terminal) voltage
   ``U_e``; its resistance ``R_e`` is in series with the motor's ``R_m`` (``R_s = R_m + R_e``);
-* motor (seed 002 eq. (9) with the no-load current of eq. (10)): ``i_i = (σ_i U_e − K_e ϖ_i)/R_s``,
-  shaft torque ``K_t (i_i − I_0)`` (the no-load current ``I_0`` is the friction and iron loss, acting only
-  while the rotor turns);
+* motor (seed 002 eq. (9), extended by the no-load current): ``i_i = (σ_i U_e − K_e ϖ_i)/R_s``, shaft
+  torque ``K_t (i_i − I_0)``.  Seed 002 uses the no-load current ``I_m0`` only inside ``K_e`` (eq. (10));
+  here ``I_0`` is also the friction and iron loss it measures, acting only while the rotor turns, as in the
+  current chain of Shi et al. 2017 that the performance evaluation uses (so both agree at steady state);
 * battery with sag: ``U_e = U_b − R_b (Σ_i σ_i i_i + I_other)``; with the currents above this is linear
   in ``U_e`` and solved in closed form at every instant:
   ``U_e = (U_b − R_b I_other + (R_b/R_s) Σ σ_i K_e ϖ_i) / (1 + (R_b/R_s) Σ σ_i²)``;

@@ -346,7 +346,8 @@ class RotorModel:
         return cq[()]
 
     def c_p(self, omega, z_dot=0.0) -> np.ndarray:
-        """Power coefficient ``C_P`` (seed 000 eqs. (3), (6), (10)): ``C_P = C_Q`` since ``P = Q Omega``."""
+        """Power coefficient ``C_P = C_Q`` since ``P = Q Omega`` (seed 000 eq. (3)); eq. (6) as printed is not
+        used (misprint; see "Choices" in the module docstring)."""
         return self.c_q(omega, z_dot)
 
     def _positive_speeds(self, omega, z_dot):
