@@ -49,6 +49,7 @@ import numpy as np
 
 from ..model.allocation import effectiveness_matrix, general_distributor, star_distributor
 from ..io.errors import InputError
+from ..model.dynamics import PlantParams
 from .cascade import LOOPS, CascadeConfig
 
 __all__ = ["LinearPlant", "linear_plant", "vehicle_distributor", "LoopTF", "loop_tfs", "hover_omega"]
@@ -73,14 +74,6 @@ def vehicle_distributor(vehicle, k_mu_m: float | None = None) -> np.ndarray:
     n = vehicle.n_rotors
     l_arm = vehicle.arm_length_m
     return D * np.array([n, n * l_arm / 2.0, n * l_arm / 2.0, n * k_mu_m])
-
-
-def hover_omega(vehicle, c_t: float, gravity: float) -> float:
-    """Common hover speed with every rotor at the same command: ``m g = sum e_i c_T Omega^2 (-a_z)``."""
-    lift = float(np.sum(vehicle.efficiencies * np.array([-r.axis[2] for r in vehicle.rotors])))
-    if not lift > 0:
-        raise InputError("rotors give no lift at equal speed", field="frame", value=lift)
-    return math.sqrt(vehicle.mass_kg * gravity / (c_t * lift))
 
 
 @dataclass(frozen=True)
@@ -154,10 +147,7 @@ def linear_plant(vehicle, rotor_model, dt: float = 1.0 / 487.0) -> LinearPlant:
     inertia tensor and each rotor's efficiency.
     """
     c_t, c_q = rotor_model.dimensional()
-    if getattr(rotor_model, "kind", "seed000") == "propulsor":
-        w_h = float(rotor_model.hover_omega_rad_per_s)   # rpm-dependent coefficients solved there
-    else:
-        w_h = hover_omega(vehicle, c_t, rotor_model.gravity_m_per_s2)
+    w_h = float(PlantParams.from_vehicle(vehicle, rotor_model).hover_omega()[0])   # the plant's own hover
     k_mu = c_q / c_t
     D = vehicle_distributor(vehicle, k_mu)
     B = effectiveness_matrix(vehicle, k_mu)       # includes the efficiencies
