@@ -9,7 +9,13 @@ vehicle mass.  Two evaluation paths share the same model:
     inertia, hover trim (seed 002 eq. (6)), the propulsor steady state and
     linearisation (eqs. (11), (15), (16)), the hover current chain and
     endurance, the payload, the constraints -- and a cheap **upper bound of the
-    DOC**, :func:`xi1_bound`.  Algorithm 1 steps 3-5 for every design at once.
+    DOC**, :func:`xi1_bound`.  Algorithm 1 steps 3-5 for every design at once,
+    through the batched model functions that the per-design objects call too:
+    :func:`~nrotor.model.allocation.effectiveness_from_geometry` (eq. (17)),
+    :func:`~nrotor.model.trim.hover_trim_batch` (eq. (6)),
+    :func:`~nrotor.model.components.propulsor.propulsor_linearisation` (eqs. (11), (15), (16)),
+    :func:`~nrotor.model.linear.input_map` (eq. (22)) and the power-train chain of
+    :mod:`nrotor.model.components.powertrain`.
 :func:`evaluate_design` (one design, the engine's task function)
     builds the :class:`~nrotor.model.vehicle.Vehicle`, ``B_f``
     (:func:`~nrotor.model.allocation.effectiveness_matrix`), the hover trim
@@ -55,10 +61,15 @@ from typing import Any, Sequence
 import numpy as np
 from numba import njit
 
-from ..model.components import Propulsor, blade_inertia, rotor_inertia
 from ..io.errors import InputError
-from ..analysis.performance_vec import battery_point, motor_point, uniform_throttle_point
 from ..io.units import G0
+from ..model.allocation import effectiveness_from_geometry
+from ..model.components import Propulsor, blade_inertia, rotor_inertia
+from ..model.components.battery import endurance_s
+from ..model.components.powertrain import motor_point, supply_point, uniform_throttle_point
+from ..model.components.propulsor import propulsor_linearisation, propulsor_thrust_at_throttle
+from ..model.linear import input_map
+from ..model.trim import hover_trim_batch
 from ..model.vehicle import coaxial_star_rotors, star_rotors, star_with_centre_pair_rotors
 from .catalog import default_groups, group_components, load_catalog
 from .study import Study
@@ -173,6 +184,10 @@ def _unit_geometry(study: Study):
     spins = np.array([r.spin for r in rot], dtype=float)
     r = np.hypot(p[:, 0], p[:, 1])
     return p, spins, r
+
+
+def _unit_axes(study: Study) -> np.ndarray:
+    return np.array([r.axis for r in layout_rotors(study, 1.0)], dtype=float)
 
 
 def phi_integral(alpha, t_r):
@@ -551,29 +566,28 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     else:
         inertia = np.broadcast_to(np.array(study.inertia_kg_m2), (N, 3)).copy()
 
-    # B_f (seed 002 eq. (17)) for every design: rows lift, M_x = -p_y, M_y = p_x, M_z = w k_mu
+    # B_f (seed 002 eq. (17)) for every design: the rotors of the unit layout with the arms scaled
     p1, spins, _ = _unit_geometry(study)
     n = len(rg)
-    k_mu = c_m / c_t
-    Bf = np.empty((N, 4, n))
-    Bf[:, 0, :] = 1.0
-    Bf[:, 1, :] = -arm[:, None] * p1[None, :, 1]
-    Bf[:, 2, :] = arm[:, None] * p1[None, :, 0]
-    Bf[:, 3, :] = spins[None, :] * k_mu
-    f, trim_ok = _trim(trim, Bf, weight, c_t, c_m, k_e, r_m, u_b)
+    pos = np.empty((N, n, 3))
+    pos[..., 0] = arm[:, None] * p1[None, :, 0]
+    pos[..., 1] = arm[:, None] * p1[None, :, 1]
+    pos[..., 2] = p1[None, :, 2]
+    Bf = effectiveness_from_geometry(pos, _unit_axes(study), spins, c_m / c_t)
+    # hover trim (eq. (6)); equal throttle uses each rotor's (A1) steady thrust
+    tr = hover_trim_batch(Bf, weight, trim, thrust_at_throttle=lambda sig: propulsor_thrust_at_throttle(
+        sig[:, None], c_t, c_m, k_e, k_e, r_m, u_b, check=False))
+    f, trim_ok = tr.thrusts_n, tr.ok
+    f0 = np.where(trim_ok[:, None], f, 0.0)
 
     # propulsor steady state (eqs. (11), (16)) and linearisation (eq. (15))
     with np.errstate(invalid="ignore", divide="ignore"):
-        w = np.sqrt(np.where(trim_ok[:, None], f, 0.0) / c_t)
-        sigma = (k_e * w + r_m * c_m * w * w / k_e) / u_b
-        a_f = -k_e * k_e / (jrot * r_m) - 2.0 * c_m * w / jrot
-        b_s = 2.0 * c_t * w * k_e * u_b / (jrot * r_m)
-    jinv = np.stack([-1.0 / mass, 1.0 / inertia[:, 0], 1.0 / inertia[:, 1], 1.0 / inertia[:, 2]], axis=1)
-    kmat = np.transpose(Bf * jinv[:, :, None], (0, 2, 1))   # (N, n, 4)
+        lin = propulsor_linearisation(c_t, c_m, k_e, k_e, r_m, jrot, u_b, f0, check=False)
+    sigma, a_f, b_s = lin.throttle, lin.a_f, lin.b_sigma
+    kmat = np.transpose(input_map(Bf, mass, inertia), (0, 2, 1))   # (N, n, 4)
 
     # hover chain per group (each group has its own battery pack, ``docs/optimization.md``)
-    _, _, i_m, _, u_out = motor_point(np.where(trim_ok[:, None], f, 0.0), c_t, c_m, k_e, g.i0[idx], r_m,
-                                      g.esc_r[idx])
+    _, _, i_m, _, u_out = motor_point(f0, c_t, c_m, k_e, g.i0[idx], r_m, g.esc_r[idx])
     nd = study.n_groups
     endurance = np.full(N, np.inf)
     chain = np.zeros(N)
@@ -583,11 +597,12 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     for gi in range(nd):
         sel = rg == gi
         gidx = combos[:, gi]
-        power = np.sum(u_out[:, sel] * i_m[:, sel], axis=1)
-        i_b, u_e, ok = battery_point(power, g.u_b[gidx], g.battery_r[gidx], 0.0, True)
         with np.errstate(invalid="ignore", divide="ignore"):
-            thr = np.max(u_out[:, sel], axis=1) / u_e
-            endurance = np.minimum(endurance, np.where(ok, g.battery_charge_c[gidx] / i_b / 60.0, np.nan))
+            sig_g, _, i_b, u_e, ok = supply_point(u_out[:, sel], i_m[:, sel], g.u_b[gidx], g.battery_r[gidx],
+                                                  0.0, True)
+            thr = np.max(sig_g, axis=1)
+            endurance = np.minimum(endurance, np.where(ok, endurance_s(g.battery_charge_c[gidx], i_b) / 60.0,
+                                                       np.nan))
         chain = np.maximum(chain, np.where(ok, thr, np.inf))
         chain_ok &= ok & (thr <= 1.0)
         batt_ok &= ok & (i_b <= g.battery_max_current_a[gidx])
@@ -621,40 +636,6 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
                      hover_throttle=hover_throttle, chain_throttle=chain, hover_current_a=current,
                      hover_endurance_min=endurance, payload_kg=payload, feasible=feasible,
                      reason=reason)
-
-
-def _trim(method, Bf, weight, c_t, c_m, k_e, r_m, u_b):
-    """Hover thrusts ``B_f f = m g e_1`` (eq. (6)) for every design; see :mod:`nrotor.model.trim`."""
-    N, _, n = Bf.shape
-    if method == "least_squares":
-        BBt = Bf @ np.transpose(Bf, (0, 2, 1))
-        det = np.linalg.det(BBt)
-        ok = np.abs(det) > 1e-12 * np.prod(np.einsum("nii->ni", BBt), axis=1)
-        rhs = np.zeros((N, 4))
-        rhs[:, 0] = weight
-        y = np.linalg.solve(np.where(ok[:, None, None], BBt, np.eye(4)), rhs[..., None])[..., 0]
-        f = np.einsum("nji,nj->ni", Bf, y)
-    else:
-        if method == "equal_thrust":
-            f = (weight / Bf[:, 0, :].sum(axis=1))[:, None] * np.ones((1, n))
-        else:
-            # common throttle sigma: sum_i T_i(sigma) = W with T_i the (A1) steady thrust (bisection)
-            def lift(sig):
-                a, b = c_m, k_e * k_e / r_m
-                c = k_e * sig[:, None] * u_b / r_m
-                w = 2.0 * c / (b + np.sqrt(b * b + 4.0 * a * c))
-                return c_t * w * w
-            lo, hi = np.zeros(N), np.ones(N)
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                up = lift(mid).sum(axis=1) < weight
-                lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
-            f = lift(0.5 * (lo + hi))
-            f = f * (weight / f.sum(axis=1))[:, None]
-        bal = np.abs(np.einsum("nri,ni->nr", Bf[:, 1:, :], f)).max(axis=1)
-        ok = bal <= 1e-9 * weight * np.maximum(1.0, np.abs(Bf[:, 1:, :]).max(axis=(1, 2)))
-    ok &= np.all(np.isfinite(f), axis=1) & np.all(f >= -1e-12 * weight[:, None], axis=1)
-    return np.where(ok[:, None], np.maximum(f, 0.0), np.nan), ok
 
 
 # ----------------------------------------------------------------------------- one design

@@ -47,37 +47,106 @@ __all__ = ["wrench_matrix", "effectiveness_matrix", "effectiveness_from_geometry
 
 
 def _per_rotor(value, n, name):
-    v = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy() if np.ndim(value) == 0 \
-        else np.asarray(value, dtype=float)
-    if v.shape != (n,):
+    """A scalar, or values whose last axis runs over the ``n`` rotors (leading axes: designs)."""
+    v = np.asarray(value, dtype=float)
+    if v.ndim == 0:
+        return np.full(n, float(v))
+    if v.shape[-1] != n:
         raise InputError(f"needs a scalar or one value per rotor ({n})", field=name,
                          value=np.asarray(value).tolist())
     return v
+
+
+def _geometry(positions_m, axes):
+    p = np.asarray(positions_m, dtype=float)
+    if p.ndim < 2:
+        p = p.reshape(-1, 3)
+    n = p.shape[-2]
+    a = np.asarray(axes, dtype=float)
+    if a.ndim < 2:
+        a = a.reshape(n, 3)
+    if p.shape[-1] != 3 or a.shape[-2:] != (n, 3):
+        raise InputError(f"positions and axes must be (..., n, 3) with the same n ({n})", field="axes",
+                         value=list(a.shape))
+    return p, a / np.linalg.norm(a, axis=-1, keepdims=True), n
+
+
+@njit(cache=True)
+def _wrench_kernel(p, a, wk, full):  # pragma: no cover - compiled; tested through the wrappers
+    """Columns ``[a; p x a - w k_mu a]`` per design and rotor: ``(M, 6, n)`` (``full``) or the eq. (17)
+    rows ``[-a_z; M_x; M_y; M_z]`` ``(M, 4, n)``.  p, a (1 or M, n, 3), wk (1 or M, n); a of unit length."""
+    M = max(p.shape[0], a.shape[0], wk.shape[0])
+    n = p.shape[1]
+    out = np.empty((M, 6 if full else 4, n))
+    k = 3 if full else 1
+    for d in range(M):
+        dp = d if p.shape[0] > 1 else 0
+        da = d if a.shape[0] > 1 else 0
+        dw = d if wk.shape[0] > 1 else 0
+        for i in range(n):
+            px, py, pz = p[dp, i, 0], p[dp, i, 1], p[dp, i, 2]
+            ax, ay, az = a[da, i, 0], a[da, i, 1], a[da, i, 2]
+            w = wk[dw, i]
+            if full:
+                out[d, 0, i] = ax
+                out[d, 1, i] = ay
+                out[d, 2, i] = az
+            else:
+                out[d, 0, i] = -az
+            out[d, k, i] = py * az - pz * ay - w * ax
+            out[d, k + 1, i] = pz * ax - px * az - w * ay
+            out[d, k + 2, i] = px * ay - py * ax - w * az
+    return out
+
+
+def _wrench(positions_m, axes, spins, k_mu_m, efficiency, full):
+    p, a, n = _geometry(positions_m, axes)
+    wk = _per_rotor(spins, n, "spins") * _per_rotor(k_mu_m, n, "k_mu_m")
+    lead = np.broadcast_shapes(p.shape[:-2], a.shape[:-2], wk.shape[:-1])
+
+    def flat(x, tail):      # leading axes broadcast to ``lead`` and flattened, or kept at size 1
+        if x.shape[:-len(tail)] != lead:
+            if int(np.prod(x.shape[:-len(tail)], dtype=np.int64)) != 1:
+                x = np.broadcast_to(x, lead + tail)
+        return np.ascontiguousarray(x).reshape((-1,) + tail)
+
+    out = _wrench_kernel(flat(p, (n, 3)), flat(a, (n, 3)), flat(wk, (n,)), full)
+    out = out.reshape(lead + out.shape[1:])
+    if efficiency is not None:
+        out *= _per_rotor(efficiency, n, "efficiency")[..., None, :]
+    return out
 
 
 def wrench_matrix(positions_m: np.ndarray, axes: np.ndarray, spins: Sequence[float],
                   k_mu_m: float | Sequence[float], efficiency: Sequence[float] | None = None) -> np.ndarray:
     """Full 6 x n map from rotor thrusts (N) to body force (N) and moment (N m).
 
-    Rows: ``F_x, F_y, F_z, M_x, M_y, M_z`` in the body frame (x fwd, y right, z down).
-    ``k_mu_m`` is the torque-to-thrust ratio ``c_M / c_T`` (seed 002 eq. (19)), m.
+    Rows: ``F_x, F_y, F_z, M_x, M_y, M_z`` in the body frame (x fwd, y right, z down);
+    ``F = sum_i a_i T_i``, ``M = sum_i (p_i x a_i - w_i k_mu,i a_i) T_i`` (module notes; seed 002
+    eq. (17) for flat rotors).  ``k_mu_m`` is the torque-to-thrust ratio ``c_M / c_T`` (seed 002
+    eq. (19)), m.  Batched: positions ``(..., n, 3)``, axes ``(..., n, 3)``, spins, ``k_mu_m`` and
+    efficiency ``(..., n)`` broadcast over the leading (design) axes; the result is ``(..., 6, n)``.
     """
-    p = np.asarray(positions_m, dtype=float).reshape(-1, 3)
-    n = p.shape[0]
-    a = np.asarray(axes, dtype=float).reshape(n, 3)
-    a = a / np.linalg.norm(a, axis=1, keepdims=True)
-    w = _per_rotor(spins, n, "spins")
-    k = _per_rotor(k_mu_m, n, "k_mu_m")
-    e = np.ones(n) if efficiency is None else _per_rotor(efficiency, n, "efficiency")
-    force = a.T
-    moment = np.cross(p, a).T - (w * k) * a.T
-    return np.vstack([force, moment]) * e
+    return _wrench(positions_m, axes, spins, k_mu_m, efficiency, True)
 
 
 def effectiveness_from_geometry(positions_m, axes, spins, k_mu_m, efficiency=None) -> np.ndarray:
-    """4 x n matrix [lift; M_x; M_y; M_z] of seed 002 eq. (17) (lift = -F_z, upward)."""
-    W = wrench_matrix(positions_m, axes, spins, k_mu_m, efficiency)
-    return np.vstack([-W[2], W[3], W[4], W[5]])
+    """4 x n matrix [lift; M_x; M_y; M_z] of seed 002 eq. (17) (lift = -F_z, upward), batched.
+
+    The rows of :func:`wrench_matrix` that hover and control use; for a flat rotor at azimuth
+    ``phi_i`` and arm ``r_i`` the column is ``[1, -r_i sin(phi_i), r_i cos(phi_i), w_i k_mu,i]``.
+    Leading axes of the arguments (designs) broadcast: ``(..., n, 3)`` positions give ``(..., 4, n)``.
+
+    Examples
+    --------
+    >>> p = np.array([[[0.25, 0, 0], [0, 0.25, 0]], [[0.5, 0, 0], [0, 0.5, 0]]])   # 2 designs, 2 rotors
+    >>> effectiveness_from_geometry(p, [[0, 0, -1]] * 2, [1, -1], 0.02)[1] + 0.0
+    array([[ 1.  ,  1.  ],
+           [ 0.  , -0.5 ],
+           [ 0.5 ,  0.  ],
+           [ 0.02, -0.02]])
+    """
+    return _wrench(positions_m, axes, spins, k_mu_m, efficiency, False)
 
 
 def effectiveness_matrix(vehicle, k_mu_m: float | Sequence[float]) -> np.ndarray:

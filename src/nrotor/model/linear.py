@@ -59,7 +59,7 @@ from ..io.errors import InputError
 from ..io.units import G0
 
 __all__ = ["LinearModel", "linear_model", "seed002_model", "thrust_model", "seed002_model_from_vehicle",
-           "thrust_model_from_vehicle", "BASE_STATES"]
+           "thrust_model_from_vehicle", "input_map", "BASE_STATES"]
 
 #: the 8 rigid-body states shared by both models (seed 002 eq. (21))
 BASE_STATES = ("dp_z", "phi", "theta", "psi", "v_z", "w_x", "w_y", "w_z")
@@ -120,7 +120,38 @@ def _matrix_bf(B_f):
     return B
 
 
-def _inv_J(mass_kg, inertia_diag):
+def input_map(B_f, mass_kg, inertia_diag):
+    """``J^{-1} B_f`` of seed 002 eq. (22) with ``J = diag(-m_a, J_xx, J_yy, J_zz)`` (eq. (5)), batched.
+
+    Row 0 maps rotor thrusts to the vertical acceleration ``dv_z/dt`` (``v_z`` positive down, hence
+    ``-1/m_a``), rows 1-3 to the angular accelerations ``dw_x/dt, dw_y/dt, dw_z/dt`` (body frame).
+
+    Parameters
+    ----------
+    B_f : array (..., 4, n)
+        Effectiveness matrices, seed 002 eq. (17).
+    mass_kg : array (...)
+        ``m_a``, kg.
+    inertia_diag : array (..., 3)
+        ``J_xx, J_yy, J_zz``, kg m^2.
+
+    Returns
+    -------
+    ndarray (..., 4, n)
+
+    Examples
+    --------
+    >>> input_map(np.ones((4, 2)), 2.0, [0.5, 0.25, 0.125]).tolist()
+    [[-0.5, -0.5], [2.0, 2.0], [4.0, 4.0], [8.0, 8.0]]
+    """
+    m = np.asarray(mass_kg, dtype=float)
+    j = np.asarray(inertia_diag, dtype=float)
+    jinv = np.stack([-1.0 / m, 1.0 / j[..., 0], 1.0 / j[..., 1], 1.0 / j[..., 2]], axis=-1)
+    return np.asarray(B_f, dtype=float) * jinv[..., :, None]
+
+
+def _checked_J(mass_kg, inertia_diag):
+    """Validated ``(m_a, (J_xx, J_yy, J_zz))`` of seed 002 eq. (5)."""
     m = float(mass_kg)
     if not (np.isfinite(m) and m > 0):
         raise InputError("must be > 0", field="mass_kg", value=mass_kg)
@@ -130,8 +161,7 @@ def _inv_J(mass_kg, inertia_diag):
     if j.shape != (3,) or not np.all(np.isfinite(j)) or np.any(j <= 0):
         raise InputError("must be three positive values (J_xx, J_yy, J_zz), kg m^2", field="inertia_diag",
                          value=np.asarray(inertia_diag).tolist())
-    # seed 002 eq. (5): J = diag(-m_a, J_xx, J_yy, J_zz)
-    return np.diag(1.0 / np.array([-m, j[0], j[1], j[2]]))
+    return m, j
 
 
 def _per_rotor(value, n, name, *, positive=False, negative=False):
@@ -177,7 +207,7 @@ def seed002_model(B_f: np.ndarray, mass_kg: float, inertia_diag: Sequence[float]
     """
     B = _matrix_bf(B_f)
     n = B.shape[1]
-    Jinv = _inv_J(mass_kg, inertia_diag)
+    m, j = _checked_J(mass_kg, inertia_diag)
     af = _per_rotor(a_f, n, "a_f", negative=True)
     bs = _per_rotor(b_sigma, n, "b_sigma", positive=True)
     ss = _per_rotor(sigma_ss, n, "sigma_ss")
@@ -185,7 +215,7 @@ def seed002_model(B_f: np.ndarray, mass_kg: float, inertia_diag: Sequence[float]
         raise InputError("hover throttle must be in [0, 1] (eq. (21))", field="sigma_ss", value=ss.tolist())
     A = np.zeros((8 + n, 8 + n))
     A[0:4, 4:8] = np.eye(4)
-    A[4:8, 8:] = Jinv @ B
+    A[4:8, 8:] = input_map(B, m, j)
     A[8:, 8:] = np.diag(af)
     Bm = np.zeros((8 + n, n))
     Bm[8:, :] = np.diag(bs)
@@ -231,7 +261,7 @@ def thrust_model(B_f: np.ndarray, mass_kg: float, inertia_diag: Sequence[float],
     """
     B = _matrix_bf(B_f)
     n = B.shape[1]
-    Jinv = _inv_J(mass_kg, inertia_diag)
+    m, j = _checked_J(mass_kg, inertia_diag)
     tmax = _per_rotor(t_max, n, "t_max", positive=True)
     if f_ss is None:
         from .trim import hover_trim
@@ -244,7 +274,7 @@ def thrust_model(B_f: np.ndarray, mass_kg: float, inertia_diag: Sequence[float],
     A = np.zeros((8, 8))
     A[0:4, 4:8] = np.eye(4)
     Bm = np.zeros((8, n))
-    Bm[4:8, :] = Jinv @ B
+    Bm[4:8, :] = input_map(B, m, j)
     return LinearModel(A, Bm, -fss, tmax - fss, BASE_STATES, tuple(f"dT_{i + 1}" for i in range(n)),
                        "Du et al. 2015 8-state model: inputs dT = T - T_ss in [-T_ss, T_max - T_ss]; "
                        "p_z, v_z positive down")

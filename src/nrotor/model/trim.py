@@ -46,19 +46,22 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 from scipy.optimize import brentq, linprog
 
 from ..io.errors import InputError
 
-__all__ = ["HoverTrim", "hover_trim", "TRIM_METHODS", "nonnegative_trim_exists"]
+__all__ = ["HoverTrim", "hover_trim", "hover_trim_batch", "TrimBatch", "TRIM_METHODS",
+           "nonnegative_trim_exists"]
 
 TRIM_METHODS = ("least_squares", "equal_thrust", "equal_throttle")
 
 #: relative tolerance on the moment balance for equal_thrust / equal_throttle (rounding of B_f entries)
 _BALANCE_RTOL = 1e-9
+#: bisection steps of the batched equal-throttle trim on [0, 1] (2^-60 ~ 1e-18 in sigma)
+_BISECTIONS = 60
 
 
 @dataclass(frozen=True)
@@ -142,6 +145,108 @@ def _no_trim(B, w, method):
                          field="method", value=method)
 
 
+class TrimBatch(NamedTuple):
+    """Result of :func:`hover_trim_batch` (one row per design)."""
+
+    thrusts_n: np.ndarray     #: (N, n) hover thrusts, N; NaN where ``ok`` is False
+    ok: np.ndarray            #: (N,) a non-negative trim of the method was found
+    throttle: np.ndarray | None = None   #: (N,) common throttle (``equal_throttle`` only)
+
+
+def equal_thrust_trim(B_f, weight_n):
+    """``f = t 1`` with ``t = W / sum_i B_f[0, i]`` (seed 002 eq. (6), first row), batched ``(..., 4, n)``."""
+    B = np.asarray(B_f, dtype=float)
+    return (np.asarray(weight_n, dtype=float) / B[..., 0, :].sum(axis=-1))[..., None] * np.ones(B.shape[-1])
+
+
+def hover_trim_batch(B_f, weight_n, method: str = "least_squares", *,
+                     thrust_at_throttle: Callable[[np.ndarray], np.ndarray] | None = None) -> TrimBatch:
+    """Hover thrusts ``B_f f = m g e_1`` (seed 002 eq. (6)) for many designs at once (vectorised).
+
+    The same three methods as :func:`hover_trim` (module notes), without its error messages: a
+    design without a non-negative trim of the method gets ``ok = False`` and NaN thrusts.
+
+    * ``least_squares``: the minimum-norm solution ``f = B_f^T (B_f B_f^T)^{-1} m g e_1`` from the
+      normal equations (one 4 x 4 solve per design); designs whose ``B_f B_f^T`` is singular
+      (Hadamard ratio ``det / prod(diag) <= 1e-12``) get ``ok = False``.
+    * ``equal_thrust``: :func:`equal_thrust_trim`; ``ok`` where its moments vanish to
+      ``1e-9 m g max(1, max |B_f[1:]|)``.
+    * ``equal_throttle``: the common throttle by 60 bisections on [0, 1] of the lift
+      ``sum_i B_f[0, i] T_i(sigma) = m g``, then the thrusts rescaled exactly onto the lift row;
+      ``ok`` as for ``equal_thrust`` (a throttle above 1 is not flagged here: the caller's propulsor
+      check sees it).
+
+    :func:`hover_trim` (one design, with messages) solves the least-squares and equal-throttle trims
+    with ``numpy.linalg.lstsq`` and ``brentq`` instead: the answers agree to rounding (tested), and the
+    per-design values are kept bit for bit because the DOC computed from them amplifies last-bit
+    differences.
+
+    Parameters
+    ----------
+    B_f : array (N, 4, n)
+        Effectiveness matrices, seed 002 eq. (17) (:func:`nrotor.model.allocation.effectiveness_from_geometry`).
+    weight_n : array (N,)
+        ``m g`` per design, N.
+    method : str
+        One of :data:`TRIM_METHODS`.
+    thrust_at_throttle : callable, optional
+        For ``equal_throttle``: ``sigma (N,) -> thrusts (N, n)``, increasing in sigma.
+
+    Returns
+    -------
+    TrimBatch
+
+    Examples
+    --------
+    >>> from nrotor.model.allocation import effectiveness_from_geometry
+    >>> from nrotor.model.vehicle import star_rotors
+    >>> r = star_rotors(4, 0.25)
+    >>> B = effectiveness_from_geometry([q.position_m for q in r], [q.axis for q in r], [q.spin for q in r], 0.02)
+    >>> t = hover_trim_batch(np.stack([B, B]), np.array([9.80665, 19.6133]))
+    >>> t.thrusts_n.round(4).tolist(), t.ok.tolist()
+    ([[2.4517, 2.4517, 2.4517, 2.4517], [4.9033, 4.9033, 4.9033, 4.9033]], [True, True])
+    """
+    if method not in TRIM_METHODS:
+        raise InputError("must be one of " + ", ".join(repr(m) for m in TRIM_METHODS), field="method",
+                         value=method)
+    Bf = np.asarray(B_f, dtype=float)
+    N, _, n = Bf.shape
+    weight = np.broadcast_to(np.asarray(weight_n, dtype=float), (N,))
+    sigma = None
+    if method == "least_squares":
+        BBt = Bf @ np.transpose(Bf, (0, 2, 1))
+        det = np.linalg.det(BBt)
+        ok = np.abs(det) > 1e-12 * np.prod(np.einsum("nii->ni", BBt), axis=1)
+        rhs = np.zeros((N, 4))
+        rhs[:, 0] = weight
+        y = np.linalg.solve(np.where(ok[:, None, None], BBt, np.eye(4)), rhs[..., None])[..., 0]
+        f = np.einsum("nji,nj->ni", Bf, y)
+    else:
+        if method == "equal_thrust":
+            f = equal_thrust_trim(Bf, weight)
+        else:
+            if thrust_at_throttle is None:
+                raise InputError("equal_throttle needs thrust_at_throttle (each rotor's thrust-vs-throttle "
+                                 "map)", field="thrust_at_throttle")
+            lift_row = Bf[:, 0, :]
+            if np.all(lift_row == 1.0):     # healthy flat rotors: the lift is the plain sum (same bits)
+                lift = lambda f: np.sum(f, axis=1)  # noqa: E731
+            else:
+                lift = lambda f: np.sum(lift_row * f, axis=1)  # noqa: E731
+            lo, hi = np.zeros(N), np.ones(N)
+            for _ in range(_BISECTIONS):
+                mid = 0.5 * (lo + hi)
+                up = lift(thrust_at_throttle(mid)) < weight
+                lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+            sigma = 0.5 * (lo + hi)
+            f = thrust_at_throttle(sigma)
+            f = f * (weight / lift(f))[:, None]
+        bal = np.abs(np.einsum("nri,ni->nr", Bf[:, 1:, :], f)).max(axis=1)
+        ok = bal <= _BALANCE_RTOL * weight * np.maximum(1.0, np.abs(Bf[:, 1:, :]).max(axis=(1, 2)))
+    ok &= np.all(np.isfinite(f), axis=1) & np.all(f >= -1e-12 * weight[:, None], axis=1)
+    return TrimBatch(np.where(ok[:, None], np.maximum(f, 0.0), np.nan), ok, sigma)
+
+
 def hover_trim(B_f: np.ndarray, weight_n: float, method: str = "least_squares", *,
                thrust_at_throttle: Callable[[float], Sequence[float]] | Sequence[Callable] | None = None
                ) -> HoverTrim:
@@ -200,7 +305,7 @@ def hover_trim(B_f: np.ndarray, weight_n: float, method: str = "least_squares", 
         if not lift > 0:
             _no_trim(B, w, method)
             raise InputError("equal thrusts give no lift", field="method", value=method)
-        f = np.full(n, w / lift)
+        f = equal_thrust_trim(B, w)
         r = _balance_error(B, f, w, "equal")
     else:
         if thrust_at_throttle is None:

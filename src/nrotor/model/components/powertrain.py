@@ -50,7 +50,7 @@ from .motor import motor_current, motor_voltage
 from .propeller import TablePropeller
 
 __all__ = ["rotor_speed_at_thrust", "rotor_thrust", "rotor_torque", "motor_speed_at_throttle",
-           "motor_point", "rotors_point", "hover_point", "uniform_throttle_point", "speed_fixed_point",
+           "motor_point", "supply_point", "rotors_point", "hover_point", "uniform_throttle_point", "speed_fixed_point",
            "FIXED_POINT_RTOL", "FIXED_POINT_MAX_ITER"]
 
 #: relative step at which :func:`speed_fixed_point` stops (``|w_new - w| <= rtol max(w, 1 rad/s)``)
@@ -149,9 +149,10 @@ def motor_speed_at_throttle(sigma, supply_voltage_v, series_resistance_ohm, c_m,
     """
     a = np.asarray(c_m, dtype=float)
     b = k_t * k_e / series_resistance_ohm
-    c = k_t * np.asarray(sigma, dtype=float) * supply_voltage_v / series_resistance_ohm \
-        - k_t * no_load_current_a
-    cpos = np.where(c > 0, c, 0.0)
+    c = k_t * np.asarray(sigma, dtype=float) * supply_voltage_v / series_resistance_ohm
+    if np.ndim(no_load_current_a) or no_load_current_a != 0.0:
+        c = c - k_t * no_load_current_a
+    cpos = np.maximum(c, 0.0)
     return 2.0 * cpos / (b + np.sqrt(b * b + 4.0 * a * cpos))
 
 
@@ -188,8 +189,36 @@ def motor_point(thrust_n, c_t, c_m, k_e, i0, r_m, r_e=0.0):
     return w, torque, i_m, u_m, esc_output_voltage(u_m, i_m, r_e)
 
 
+def supply_point(u_out, i_m, u_b, r_b, i_other=0.0, battery_sag=True):
+    """ESCs and battery for rotors that share one battery (chain steps 4-5).
+
+    Parameters
+    ----------
+    u_out, i_m : array_like (..., n)
+        ESC output voltages (V) and motor currents (A) of :func:`motor_point`; the **last axis**
+        runs over the rotors on the battery.
+    u_b, r_b, i_other : array_like (...)
+        Battery voltage (V), internal resistance (ohm), other loads (A).
+    battery_sag : bool
+        ESC input voltage ``U_b - R_b I_b`` (True) or ``U_b``.
+
+    Returns
+    -------
+    sigma, i_esc : ndarray (..., n)
+        Throttles ``U_o / U_e`` (may exceed 1: check it) and ESC input currents ``sigma I_m`` (A).
+    i_b, u_e, ok : ndarray (...)
+        Battery current (A), ESC input voltage (V), and whether the battery can deliver the power
+        ``sum_i U_o,i I_m,i`` (:func:`~.battery.battery_point`).
+    """
+    i_b, u_e, ok = battery_point(np.sum(u_out * i_m, axis=-1), u_b, r_b, i_other, battery_sag)
+    sigma = u_out / u_e[..., None]
+    return sigma, esc_input_current(sigma, i_m), i_b, u_e, ok
+
+
 def rotors_point(thrust_n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, battery_sag=True):
     """Hover of rotors with individual thrusts on one battery: the whole chain (steps 1-5).
+
+    :func:`motor_point` then :func:`supply_point`.
 
     Parameters
     ----------
@@ -216,10 +245,9 @@ def rotors_point(thrust_n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, b
     0.0
     """
     w, torque, i_m, u_m, u_out = motor_point(thrust_n, c_t, c_m, k_e, i0, r_m, r_e)
-    i_b, u_e, ok = battery_point(np.sum(u_out * i_m, axis=-1), u_b, r_b, i_other, battery_sag)
-    sigma = u_out / u_e[..., None]
+    sigma, i_esc, i_b, u_e, ok = supply_point(u_out, i_m, u_b, r_b, i_other, battery_sag)
     return {"omega": w, "torque": torque, "i_m": i_m, "u_m": u_m, "u_out": u_out, "sigma": sigma,
-            "i_esc": esc_input_current(sigma, i_m), "i_b": i_b, "u_e": u_e, "ok": ok}
+            "i_esc": i_esc, "i_b": i_b, "u_e": u_e, "ok": ok}
 
 
 def hover_point(thrust_per_rotor_n, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0,
