@@ -100,6 +100,7 @@ def test_every_vehicle_runs_every_command(path, capsys):
         if path.name == "mikrokopter_quad.toml" and cmd[0] == "evaluate":
             assert code == 2
             assert "propeller" in err and "required table is missing" in err
+            assert "mikrokopter_quad_parts.toml" in err       # what would supply the missing tables
             assert err.count("\n") == 1 and "Traceback" not in err
             continue
         assert code == 0, (cmd, err)

@@ -147,8 +147,11 @@ class PowerTrain:
     def from_vehicle(cls, vehicle: Vehicle, other_current_a: float | None = None) -> "PowerTrain":
         for key in ("propeller", "motor", "battery"):
             if not vehicle.has_section(key):
-                raise InputError("required table is missing (performance evaluation needs the "
-                                 "propeller, motor and battery)", file=vehicle.source, field=key)
+                extra = (": a [rotor] table (seed-000 constants) describes aerodynamics only, add the parts "
+                         "(examples/mikrokopter_quad_parts.toml is the seed-000 quad described that way)"
+                         if vehicle.has_section("rotor") else "")
+                raise InputError("required table is missing (performance evaluation needs [propeller], [motor] "
+                                 "and [battery]" + extra + ")", file=vehicle.source, field=key)
         c = components_from_vehicle(vehicle)
         if other_current_a is None:
             other_current_a = vehicle.section("performance").quantity("other_current", "current", 0.0,
