@@ -1,8 +1,9 @@
 """Seed-002 linear test systems for the controllability engine.
 
-These are self-contained fixtures used by the tests, the benchmark
-(``benchmarks/doc_speed.py``) and the continuous-time DOC; the full linear model
-built from component data lives in :mod:`nrotor.model.linear` (performance helper).
+These are fixtures used by the tests, the benchmark (``benchmarks/doc_speed.py``) and the
+continuous-time DOC: the seed-002 models of :mod:`nrotor.model.linear` (:func:`~nrotor.model.linear.seed002_model`,
+:func:`~nrotor.model.linear.thrust_model`) evaluated at fixed, documented numbers instead of
+component data.  ``LinearSystem`` is :class:`nrotor.model.linear.LinearModel`.
 
 14-state model, seed 002 eqs. (20)-(22)
 ---------------------------------------
@@ -55,48 +56,21 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import replace
 
 import numpy as np
 
+from ..io.units import G0
 from ..model.allocation import effectiveness_from_geometry
+from ..model.linear import LinearModel, seed002_model, thrust_model
 from ..model.vehicle import star_with_centre_pair_rotors
 
 __all__ = ["LinearSystem", "coaxial_hexacopter_model", "thrust_model_hexacopter",
            "hexacopter_effectiveness", "double_integrator"]
 
-G0 = 9.80665
-
-
-@dataclass(frozen=True)
-class LinearSystem:
-    """``x' = A x + B u`` with ``u_min <= u <= u_max`` (elementwise), SI units.
-
-    Attributes
-    ----------
-    A, B : ndarray
-        System matrices (n x n, n x m).
-    u_min, u_max : ndarray
-        Input box (m,), containing 0.
-    state_names, input_names : tuple of str
-        Names with units, for tables.
-    parameters : dict
-        The numbers the model was built from.
-    """
-
-    A: np.ndarray
-    B: np.ndarray
-    u_min: np.ndarray
-    u_max: np.ndarray
-    state_names: tuple = ()
-    input_names: tuple = ()
-    parameters: dict = field(default_factory=dict)
-
-    def to_dict(self) -> dict:
-        """JSON-safe dict in the ``nrotor doc`` SYSTEM.json format."""
-        return {"A": self.A.tolist(), "B": self.B.tolist(), "u_min": self.u_min.tolist(),
-                "u_max": self.u_max.tolist(), "state_names": list(self.state_names),
-                "input_names": list(self.input_names), "parameters": dict(self.parameters)}
+#: the linear-model type (``x' = A x + B u``, input box, names, parameters): one class for the test
+#: systems here and the vehicle models of :mod:`nrotor.model.linear`
+LinearSystem = LinearModel
 
 
 def hexacopter_effectiveness(arm_length_m: float = 0.6, k_mu_m: float = 0.015,
@@ -114,11 +88,6 @@ def hexacopter_effectiveness(arm_length_m: float = 0.6, k_mu_m: float = 0.015,
     return effectiveness_from_geometry(pos, axes, spins, k_mu_m, efficiency)
 
 
-def _inertia_map(mass_kg, inertia_kg_m2):
-    jxx, jyy, jzz = (float(v) for v in inertia_kg_m2)
-    return np.diag([-1.0 / mass_kg, 1.0 / jxx, 1.0 / jyy, 1.0 / jzz])
-
-
 _STATES8 = ("dp_z_m", "phi_rad", "theta_rad", "psi_rad", "v_z_m_per_s", "w_x_rad_per_s",
             "w_y_rad_per_s", "w_z_rad_per_s")
 
@@ -126,8 +95,11 @@ _STATES8 = ("dp_z_m", "phi_rad", "theta_rad", "psi_rad", "v_z_m_per_s", "w_x_rad
 def coaxial_hexacopter_model(mass_kg: float = 10.0, arm_length_m: float = 0.6,
                              inertia_kg_m2=(0.6, 0.6, 1.1), k_mu_m: float = 0.015,
                              sigma_ss: float = 0.5, a_f_outer: float = -20.0,
-                             a_f_centre: float = -15.0, efficiency=None) -> LinearSystem:
+                             a_f_centre: float = -15.0, efficiency=None) -> LinearModel:
     """14-state model of seed 002 eqs. (20)-(22) for the coaxial hexacopter.
+
+    :func:`nrotor.model.linear.seed002_model` with the fixture's numbers (module notes) and state
+    names carrying their units.
 
     Parameters
     ----------
@@ -142,55 +114,41 @@ def coaxial_hexacopter_model(mass_kg: float = 10.0, arm_length_m: float = 0.6,
 
     Returns
     -------
-    LinearSystem
+    LinearModel
         ``b_sigma = -a_f * 2 T_ss / sigma_ss`` (see the module notes).
     """
     Bf = hexacopter_effectiveness(arm_length_m, k_mu_m, efficiency)
-    jinv = _inertia_map(mass_kg, inertia_kg_m2)
     a_f = np.array([a_f_outer] * 4 + [a_f_centre] * 2, dtype=float)
     t_ss = mass_kg * G0 / 6.0
     b_sigma = -a_f * 2.0 * t_ss / sigma_ss
-    n = 14
-    A = np.zeros((n, n))
-    A[0:4, 4:8] = np.eye(4)
-    A[4:8, 8:14] = jinv @ Bf
-    A[8:14, 8:14] = np.diag(a_f)
-    B = np.zeros((n, 6))
-    B[8:14, :] = np.diag(b_sigma)
-    names = _STATES8 + tuple(f"dT_{i + 1}_N" for i in range(6))
-    return LinearSystem(A, B, np.full(6, -sigma_ss), np.full(6, 1.0 - sigma_ss), names,
-                        tuple(f"dsigma_{i + 1}" for i in range(6)),
-                        {"mass_kg": mass_kg, "arm_length_m": arm_length_m,
-                         "inertia_kg_m2": list(map(float, inertia_kg_m2)), "k_mu_m": k_mu_m,
-                         "sigma_ss": sigma_ss, "a_f_per_s": a_f.tolist(),
-                         "b_sigma_N_per_s": b_sigma.tolist(), "T_ss_N": t_ss})
+    m = seed002_model(Bf, mass_kg, inertia_kg_m2, a_f, b_sigma, sigma_ss)
+    return replace(m, state_names=_STATES8 + tuple(f"dT_{i + 1}_N" for i in range(6)),
+                   parameters={"mass_kg": mass_kg, "arm_length_m": arm_length_m,
+                               "inertia_kg_m2": list(map(float, inertia_kg_m2)), "k_mu_m": k_mu_m,
+                               "sigma_ss": sigma_ss, "a_f_per_s": a_f.tolist(),
+                               "b_sigma_N_per_s": b_sigma.tolist(), "T_ss_N": t_ss})
 
 
 def thrust_model_hexacopter(mass_kg: float = 10.0, arm_length_m: float = 0.6,
                             inertia_kg_m2=(0.6, 0.6, 1.1), k_mu_m: float = 0.015,
-                            thrust_max_N: float | None = None, efficiency=None) -> LinearSystem:
+                            thrust_max_N: float | None = None, efficiency=None) -> LinearModel:
     """8-state thrust-input model of the coaxial hexacopter (no propulsor lag).
 
-    Inputs ``dT_i`` in ``[-T_ss, T_max - T_ss]`` N with ``T_ss = m g / 6`` and
-    ``T_max`` defaulting to ``4 T_ss`` (``T ~ sigma^2`` with ``sigma_ss = 0.5``).
+    :func:`nrotor.model.linear.thrust_model` with inputs ``dT_i`` in ``[-T_ss, T_max - T_ss]`` N,
+    ``T_ss = m g / 6`` and ``T_max`` defaulting to ``4 T_ss`` (``T ~ sigma^2`` with ``sigma_ss = 0.5``).
     """
     Bf = hexacopter_effectiveness(arm_length_m, k_mu_m, efficiency)
-    jinv = _inertia_map(mass_kg, inertia_kg_m2)
     t_ss = mass_kg * G0 / 6.0
     t_max = 4.0 * t_ss if thrust_max_N is None else float(thrust_max_N)
-    A = np.zeros((8, 8))
-    A[0:4, 4:8] = np.eye(4)
-    B = np.zeros((8, 6))
-    B[4:8, :] = jinv @ Bf
-    return LinearSystem(A, B, np.full(6, -t_ss), np.full(6, t_max - t_ss), _STATES8,
-                        tuple(f"dT_{i + 1}_N" for i in range(6)),
-                        {"mass_kg": mass_kg, "arm_length_m": arm_length_m,
-                         "inertia_kg_m2": list(map(float, inertia_kg_m2)), "k_mu_m": k_mu_m,
-                         "T_ss_N": t_ss, "T_max_N": t_max})
+    m = thrust_model(Bf, mass_kg, inertia_kg_m2, t_max, np.full(6, t_ss))
+    return replace(m, state_names=_STATES8, input_names=tuple(f"dT_{i + 1}_N" for i in range(6)),
+                   parameters={"mass_kg": mass_kg, "arm_length_m": arm_length_m,
+                               "inertia_kg_m2": list(map(float, inertia_kg_m2)), "k_mu_m": k_mu_m,
+                               "T_ss_N": t_ss, "T_max_N": t_max})
 
 
-def double_integrator(u_max: float = 1.0) -> LinearSystem:
+def double_integrator(u_max: float = 1.0) -> LinearModel:
     """``p'' = u``, ``|u| <= u_max``: state ``[p, v]``."""
-    return LinearSystem(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]),
-                        np.array([-u_max]), np.array([u_max]), ("p_m", "v_m_per_s"), ("u",),
-                        {"u_max": u_max})
+    return LinearModel(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]),
+                       np.array([-u_max]), np.array([u_max]), ("p_m", "v_m_per_s"), ("u",),
+                       "double integrator", {"u_max": u_max})

@@ -50,7 +50,7 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -69,7 +69,9 @@ BASE_STATES = ("dp_z", "phi", "theta", "psi", "v_z", "w_x", "w_y", "w_z")
 class LinearModel:
     """A continuous-time linear model ``x' = A x + B u`` with a box ``u_min <= u <= u_max``.
 
-    Iterable as ``(A, B, u_min, u_max)``, so ``doc(*model, t_r)`` works.
+    The one linear-model type of nrotor: the models built from a vehicle here and the test systems of
+    :mod:`nrotor.controllability.systems` (whose ``LinearSystem`` is this class).  Iterable as
+    ``(A, B, u_min, u_max)``, so ``doc(*model, t_r)`` works.
 
     Attributes
     ----------
@@ -78,15 +80,18 @@ class LinearModel:
     u_min, u_max : ndarray (n_u,)
     state_names, input_names : tuple of str
     description : str
+    parameters : dict
+        The numbers the model was built from (free-form, JSON-safe).
     """
 
     A: np.ndarray
     B: np.ndarray
     u_min: np.ndarray
     u_max: np.ndarray
-    state_names: tuple
-    input_names: tuple
+    state_names: tuple = ()
+    input_names: tuple = ()
     description: str = ""
+    parameters: dict = field(default_factory=dict)
 
     def __iter__(self):
         return iter((self.A, self.B, self.u_min, self.u_max))
@@ -103,7 +108,8 @@ class LinearModel:
         """JSON-safe dict in the format ``nrotor doc SYSTEM.json`` reads."""
         return {"A": self.A.tolist(), "B": self.B.tolist(), "u_min": self.u_min.tolist(),
                 "u_max": self.u_max.tolist(), "state_names": list(self.state_names),
-                "input_names": list(self.input_names), "description": self.description}
+                "input_names": list(self.input_names), "description": self.description,
+                "parameters": dict(self.parameters)}
 
     def to_statespace(self):
         """The model as a ``control.StateSpace`` (outputs = all states)."""
