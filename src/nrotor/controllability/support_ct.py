@@ -99,7 +99,16 @@ def _gder(be, de, ga, a, s):
 
 @njit(cache=True)
 def _root_closed(al, be, de, ga, a, x0, x1, g0):
-    """Root of the monotone g on [x0, x1] (g(x0) = g0, opposite sign at x1)."""
+    """Root of the monotone g on [x0, x1] (g(x0) = g0, opposite sign at x1).
+
+    One of three look-alike safeguarded Newton loops (with :func:`_root_poly` and
+    ``nrotor.design.evaluate_design._root``), kept apart on purpose: one shared kernel taking the
+    integrand as a compiled function was built and measured (numba 0.68).  Numba keys that
+    specialisation by the passed function's address, so its cache gained an entry in every process,
+    the callers ``_grid_kernel`` and ``_reach_kernel`` could no longer be cached at all ("uses
+    dynamic globals"), and ``reach_bound`` ran 25 % slower than with its own loop.  Keep the three in
+    step by hand (same bracketing, same Newton-or-bisect rule).
+    """
     lo, hi = x0, x1
     x = 0.5 * (x0 + x1)
     for _ in range(200):
@@ -328,6 +337,8 @@ def _dpoly(c, x):
 
 @njit(cache=True)
 def _root_poly(c, x0, x1, g0):
+    """Root of the Taylor cell's polynomial on [x0, x1]: the loop of :func:`_root_closed` (why it is
+    not shared: there)."""
     lo, hi = x0, x1
     x = 0.5 * (x0 + x1)
     for _ in range(200):

@@ -1,9 +1,10 @@
 """Seed-002 linear test systems for the controllability engine.
 
 These are fixtures used by the tests, the benchmark (``benchmarks/doc_speed.py``) and the
-continuous-time DOC: the seed-002 models of :mod:`nrotor.model.linear` (:func:`~nrotor.model.linear.seed002_model`,
-:func:`~nrotor.model.linear.thrust_model`) evaluated at fixed, documented numbers instead of
-component data.  ``LinearSystem`` is :class:`nrotor.model.linear.LinearModel`.
+continuous-time DOC: the seed-002 models of :mod:`nrotor.model.linear`
+(:func:`~nrotor.model.linear.seed002_model`, :func:`~nrotor.model.linear.thrust_model`) evaluated at
+fixed, documented numbers instead of component data.  ``LinearSystem`` is
+:class:`nrotor.model.linear.LinearModel`.
 
 14-state model, seed 002 eqs. (20)-(22)
 ---------------------------------------

@@ -66,7 +66,7 @@ from ..io.units import G0
 from ..model.allocation import effectiveness_from_geometry
 from ..model.components import Propulsor, blade_inertia, rotor_inertia
 from ..model.components.battery import endurance_s
-from ..model.components.powertrain import motor_point, supply_point, uniform_throttle_point
+from ..model.components.powertrain import motor_point_at_speed, supply_point, uniform_throttle_point
 from ..model.components.propulsor import propulsor_linearisation, propulsor_thrust_at_throttle
 from ..model.linear import input_map
 from ..model.trim import hover_trim_batch
@@ -374,7 +374,9 @@ def _prim(p, q, r, a, s):
 
 @njit(cache=True)
 def _root(p, q, r, a, lo, hi, glo):
-    # safeguarded Newton on a monotone piece with a sign change
+    # safeguarded Newton on a monotone piece with a sign change: the loop of
+    # nrotor.controllability.support_ct._root_closed, not shared because a compiled function passed
+    # into one numba kernel broke the cache of this kernel and slowed it by 25 % (measured, issue 8)
     x = 0.5 * (lo + hi)
     for _ in range(100):
         gx = _g(p, q, r, a, x)
@@ -569,7 +571,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     # B_f (seed 002 eq. (17)) for every design: the rotors of the unit layout with the arms scaled
     p1, spins, _ = _unit_geometry(study)
     n = len(rg)
-    pos = np.empty((N, n, 3))
+    pos = np.empty((N, n, 3))        # the unit layout's x, y scaled by the arm; z (coaxial spacing) not
     pos[..., 0] = arm[:, None] * p1[None, :, 0]
     pos[..., 1] = arm[:, None] * p1[None, :, 1]
     pos[..., 2] = p1[None, :, 2]
@@ -587,7 +589,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     kmat = np.transpose(input_map(Bf, mass, inertia), (0, 2, 1))   # (N, n, 4)
 
     # hover chain per group (each group has its own battery pack, ``docs/optimization.md``)
-    _, _, i_m, _, u_out = motor_point(f0, c_t, c_m, k_e, g.i0[idx], r_m, g.esc_r[idx])
+    _, i_m, _, u_out = motor_point_at_speed(lin.omega_rad_s, c_m, k_e, g.i0[idx], r_m, g.esc_r[idx])
     nd = study.n_groups
     endurance = np.full(N, np.inf)
     chain = np.zeros(N)

@@ -184,7 +184,8 @@ def hover_trim_batch(B_f, weight_n, method: str = "least_squares", *,
     Parameters
     ----------
     B_f : array (N, 4, n)
-        Effectiveness matrices, seed 002 eq. (17) (:func:`nrotor.model.allocation.effectiveness_from_geometry`).
+        Effectiveness matrices, seed 002 eq. (17)
+        (:func:`nrotor.model.allocation.effectiveness_from_geometry`).
     weight_n : array (N,)
         ``m g`` per design, N.
     method : str
@@ -201,7 +202,8 @@ def hover_trim_batch(B_f, weight_n, method: str = "least_squares", *,
     >>> from nrotor.model.allocation import effectiveness_from_geometry
     >>> from nrotor.model.vehicle import star_rotors
     >>> r = star_rotors(4, 0.25)
-    >>> B = effectiveness_from_geometry([q.position_m for q in r], [q.axis for q in r], [q.spin for q in r], 0.02)
+    >>> B = effectiveness_from_geometry([q.position_m for q in r], [q.axis for q in r],
+    ...                                 [q.spin for q in r], 0.02)
     >>> t = hover_trim_batch(np.stack([B, B]), np.array([9.80665, 19.6133]))
     >>> t.thrusts_n.round(4).tolist(), t.ok.tolist()
     ([[2.4517, 2.4517, 2.4517, 2.4517], [4.9033, 4.9033, 4.9033, 4.9033]], [True, True])

@@ -27,9 +27,9 @@ from .propeller import (EQ8_DEFAULTS, BladeElementPropeller, ConstantPropeller, 
                         shi_rpm_coefficients, uiuc_from_dimensional)
 from .propeller_data import (PropellerTable, parse_apc_per3, parse_uiuc_static, read_apc_per3,
                              read_propeller_table, read_uiuc_static, size_from_name)
-from .powertrain import (hover_point, motor_point, motor_speed_at_throttle, rotor_speed_at_thrust,
-                         rotor_thrust, rotor_torque, rotors_point, speed_fixed_point, supply_point,
-                         uniform_throttle_point)
+from .powertrain import (hover_point, motor_point, motor_point_at_speed, motor_speed_at_throttle,
+                         rotor_speed_at_thrust, rotor_thrust, rotor_torque, rotors_point,
+                         speed_fixed_point, supply_point, uniform_throttle_point)
 from .propulsor import (Linearisation, Propulsor, PropulsorLinearisation, PropulsorOperatingPoint,
                         SteadyState, propulsor_f_omega, propulsor_linearisation,
                         propulsor_speed_at_throttle, propulsor_steady_state,
@@ -63,7 +63,8 @@ __all__ = [
     "PropellerTable", "parse_uiuc_static", "parse_apc_per3", "read_uiuc_static", "read_apc_per3",
     "read_propeller_table", "size_from_name",
     "rotor_speed_at_thrust", "rotor_thrust", "rotor_torque", "motor_speed_at_throttle", "motor_point",
-    "supply_point", "rotors_point", "hover_point", "uniform_throttle_point", "speed_fixed_point",
+    "motor_point_at_speed", "supply_point", "rotors_point", "hover_point", "uniform_throttle_point",
+    "speed_fixed_point",
     "Propulsor", "PropulsorOperatingPoint", "PropulsorLinearisation", "SteadyState",
     "Linearisation", "propulsor_f_omega", "propulsor_steady_state", "propulsor_linearisation",
     "propulsor_speed_at_throttle", "propulsor_thrust_at_throttle", "components_from_vehicle",

@@ -35,6 +35,8 @@ def esc_output_voltage(motor_voltage_v, motor_current_a, esc_resistance_ohm):
     >>> esc_output_voltage(6.0, 5.0, 0.008).item()
     6.04
     """
+    if np.ndim(esc_resistance_ohm) == 0 and esc_resistance_ohm == 0.0:    # an ideal ESC (seed 002)
+        return np.asarray(motor_voltage_v)
     return np.asarray(motor_voltage_v) + np.asarray(motor_current_a) * esc_resistance_ohm
 
 

@@ -85,6 +85,8 @@ def rotor_inertia(mass_kg, diameter_m, rotor_fraction=ROTOR_MASS_FRACTION):
 
 def motor_current(torque_n_m, k_t, no_load_current_a=0.0):
     """Motor current from shaft torque: :math:`i_m = M/K_t + I_0` (A); ``I_0 = 0`` gives seed 002 eq. (9)."""
+    if np.ndim(no_load_current_a) == 0 and no_load_current_a == 0.0:
+        return np.asarray(torque_n_m) / k_t
     return np.asarray(torque_n_m) / k_t + no_load_current_a
 
 

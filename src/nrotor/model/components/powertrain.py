@@ -50,7 +50,8 @@ from .motor import motor_current, motor_voltage
 from .propeller import TablePropeller
 
 __all__ = ["rotor_speed_at_thrust", "rotor_thrust", "rotor_torque", "motor_speed_at_throttle",
-           "motor_point", "supply_point", "rotors_point", "hover_point", "uniform_throttle_point", "speed_fixed_point",
+           "motor_point", "motor_point_at_speed", "supply_point", "rotors_point", "hover_point",
+           "uniform_throttle_point", "speed_fixed_point",
            "FIXED_POINT_RTOL", "FIXED_POINT_MAX_ITER"]
 
 #: relative step at which :func:`speed_fixed_point` stops (``|w_new - w| <= rtol max(w, 1 rad/s)``)
@@ -183,10 +184,29 @@ def motor_point(thrust_n, c_t, c_m, k_e, i0, r_m, r_e=0.0):
     [632.4555, 0.08, 8.5, 7.1746, 7.2596]
     """
     w = rotor_speed_at_thrust(thrust_n, c_t)
-    torque = rotor_torque(w, c_m)
+    return (w,) + motor_point_at_speed(w, c_m, k_e, i0, r_m, r_e)
+
+
+def motor_point_at_speed(omega_rad_s, c_m, k_e, i0, r_m, r_e=0.0):
+    """Chain steps 2-3 at a known rotor speed: torque, motor current and voltage, ESC output voltage.
+
+    ``M = c_M w^2`` (seed 002 eq. (7)), ``I_m = M / K_t + I_0``, ``U_m = K_e w + I_m R_m`` (eq. (9)
+    with the no-load current, ``K_t = K_e``), ``U_o = U_m + I_m R_e``.
+
+    Returns
+    -------
+    torque, i_m, u_m, u_out : ndarray
+        N m, A, V, V.
+
+    Examples
+    --------
+    >>> [round(float(x), 4) for x in motor_point_at_speed(632.4555, 2e-7, 0.01, 0.5, 0.1, 0.01)]
+    [0.08, 8.5, 7.1746, 7.2596]
+    """
+    torque = rotor_torque(omega_rad_s, c_m)
     i_m = motor_current(torque, k_e, i0)
-    u_m = motor_voltage(w, i_m, k_e, r_m)
-    return w, torque, i_m, u_m, esc_output_voltage(u_m, i_m, r_e)
+    u_m = motor_voltage(omega_rad_s, i_m, k_e, r_m)
+    return torque, i_m, u_m, esc_output_voltage(u_m, i_m, r_e)
 
 
 def supply_point(u_out, i_m, u_b, r_b, i_other=0.0, battery_sag=True):
