@@ -75,7 +75,8 @@ from ..model.allocation import effectiveness_matrix
 from ..model.components import Propulsor, components_from_vehicle
 from ..model.components.atmosphere import isa_temperature_k
 from ..model.components.battery import endurance_s
-from ..model.components.powertrain import rotors_point, speed_fixed_point, uniform_throttle_point
+from ..model.components.powertrain import (rotor_speed_at_thrust, rotors_point, speed_fixed_point,
+                                           uniform_throttle_point)
 from ..model.trim import TRIM_METHODS, hover_trim
 from ..model.vehicle import Vehicle, load_vehicle
 
@@ -168,25 +169,30 @@ class PowerTrain:
 
     # -- operating points: the power-train functions of nrotor.model.components.powertrain --------
     def coefficients_at_thrust(self, thrust):
-        """(omega, c_T, c_M) at rotor thrust ``thrust``: :meth:`Propulsor.coefficients_at_thrust`
-        (the fixed point of :func:`~nrotor.model.components.powertrain.speed_fixed_point` for table
-        propellers)."""
-        return self.propulsor.coefficients_at_thrust(thrust, self.rho)
+        """(omega, c_T, c_M) at rotor thrust ``thrust``: what :meth:`Propulsor.coefficients_at_thrust`
+        returns (eq. (11) at the fixed point of
+        :func:`~nrotor.model.components.powertrain.speed_fixed_point` for table propellers), without
+        its input check (the thrusts come from the trim)."""
+        t = np.asarray(thrust, dtype=float)
+        return speed_fixed_point(self.propeller, self.rho, lambda ct, cm: rotor_speed_at_thrust(t, ct), t.shape)
 
     def at_throttle(self, sigma, n_rotors, battery_sag=True) -> dict:
         """:func:`~nrotor.model.components.powertrain.uniform_throttle_point` with this power train
         (table propellers: at the fixed point of
         :func:`~nrotor.model.components.powertrain.speed_fixed_point`)."""
         m, b = self.motor, self.battery
+        k_e = m.k_e
+        last = {}
 
         def point(ct, cm):
-            return uniform_throttle_point(sigma, n_rotors, ct, cm, m.k_e, m.no_load_current_a,
-                                          m.resistance_ohm, self.r_e, b.voltage_v, b.resistance_ohm,
-                                          self.other_current_a, battery_sag)
+            last["ct"], last["p"] = ct, uniform_throttle_point(
+                sigma, n_rotors, ct, cm, k_e, m.no_load_current_a, m.resistance_ohm, self.r_e, b.voltage_v,
+                b.resistance_ohm, self.other_current_a, battery_sag)
+            return last["p"]
 
         _, ct, cm = speed_fixed_point(self.propeller, self.rho, lambda ct, cm: point(ct, cm)["omega"],
                                       np.shape(sigma))
-        p = point(ct, cm)
+        p = last["p"] if last["ct"] is ct else point(ct, cm)   # constant propellers: computed once
         p["c_t"], p["c_m"] = ct, cm
         return p
 
