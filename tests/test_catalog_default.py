@@ -10,7 +10,7 @@ import pytest
 
 from nrotor.design.catalog import default_groups
 from nrotor.design.default_catalog import (build_default_groups, default_groups_csv, layout,
-                                           shipped_path, tip_speed_m_s, TIP_SPEED_MAX_M_S)
+                                           shipped_path, tip_speed_m_per_s, TIP_SPEED_MAX_M_S)
 from nrotor.design.estimation import EstimationRules
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
@@ -100,7 +100,7 @@ def test_ranges_of_the_sheet(g):
 def test_generated_pairings_are_plausible(g):
     printed = {r[0] for r in TABLE1} | {r[0] for r in TABLES234}
     rec = g[~g.id.isin(printed)]
-    tip = [tip_speed_m_s(d / 0.0254, kv / RPM, u) for d, kv, u in
+    tip = [tip_speed_m_per_s(d / 0.0254, kv / RPM, u) for d, kv, u in
            zip(rec.prop_diameter_m, rec.kv_rad_per_s_per_v, rec.battery_voltage_v)]
     # no-load tip speed within the printed rows' span (110..221 m/s) widened to the 230 m/s cap
     assert min(tip) > 100 and max(tip) <= TIP_SPEED_MAX_M_S

@@ -110,7 +110,7 @@ def test_sized_motor_is_the_fixed_point_and_satisfies_a2(rules):
     ke = float(back_emf_constant(kv, e.no_load_current_a, 10.0, e.resistance_ohm))
     c_t, c_m = rules.prop_coefficients(d, h)
     w = brentq(lambda w: ke / e.resistance_ohm * (u - ke * w) - c_m * w * w, 1.0, u / ke, xtol=1e-12)
-    assert e.full_throttle_speed_rad_s == pytest.approx(w, rel=1e-9)
+    assert e.full_throttle_speed_rad_per_s == pytest.approx(w, rel=1e-9)
     assert e.max_current_a == pytest.approx(c_m * w * w / ke, rel=1e-9)
     assert e.full_throttle_thrust_n == pytest.approx(c_t * w * w, rel=1e-9)
     # a loaded motor runs below its no-load speed, but not stalled

@@ -18,7 +18,7 @@ def test_json_has_the_documented_keys(capsys):
     d = json.loads(out)                       # exactly one JSON object
     for k in ("throttle", "speed_rpm", "battery_current_a", "endurance_min"):
         assert isinstance(d["hover"][k], float), k
-    for k in ("max_payload_kg", "max_tilt_deg", "max_speed_mps", "max_range_m"):
+    for k in ("max_payload_kg", "max_tilt_deg", "max_speed_m_per_s", "max_range_m"):
         assert isinstance(d[k], float), k
     assert d["warnings"] == []
     # the hand-computed hover point (tests/test_performance.py): throttle 0.553272, 15.5251 min;

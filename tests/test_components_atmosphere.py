@@ -61,19 +61,19 @@ def test_bad_input(h, t):
 def test_from_section_and_dict():
     a = Atmosphere.from_section(Section({"altitude_m": 10.0, "temperature_c": 25.0}, "v.toml",
                                         "environment"))
-    assert a.density_kg_m3 == pytest.approx(float(air_density(10.0, 25.0)), rel=1e-15)
-    assert a.to_dict()["density_kg_m3"] == a.density_kg_m3
+    assert a.density_kg_per_m3 == pytest.approx(float(air_density(10.0, 25.0)), rel=1e-15)
+    assert a.to_dict()["density_kg_per_m3"] == a.density_kg_per_m3
     with pytest.raises(InputError, match="v.toml: environment.altitude_m"):
         Atmosphere.from_section(Section({"altitude_m": 20000.0}, "v.toml", "environment"))
     fixed = Atmosphere.from_section(Section({"density_kg_per_m3": 1.293}, "v.toml", "environment"))
-    assert fixed.density_kg_m3 == 1.293
-    assert math.isfinite(Atmosphere().density_kg_m3)
+    assert fixed.density_kg_per_m3 == 1.293
+    assert math.isfinite(Atmosphere().density_kg_per_m3)
 
 
 def test_density_alias_shared_with_the_rotor_model():
     # [environment] air_density_kg_per_m3 (read by nrotor.model.rotor) fixes the density here too
     a = Atmosphere.from_section(Section({"air_density_kg_per_m3": 1.2}, "v.toml", "environment"))
-    assert a.density_kg_m3 == 1.2
+    assert a.density_kg_per_m3 == 1.2
     with pytest.raises(InputError, match="not both"):
         Atmosphere.from_section(Section({"air_density_kg_per_m3": 1.2, "density_kg_per_m3": 1.1},
                                         "v.toml", "environment"))

@@ -124,7 +124,7 @@ def test_table_propeller_against_apc_dimensional_columns():
     v = 0.02 * (5000 / 60) * 0.254
     ct_j, _ = p.ct_cp(5000.0, 0.02)
     assert float(ct_j) == pytest.approx(0.1111, abs=1e-12)  # grid point: exact
-    c_t, _ = p.coefficients(w, 1.225, v_axial_m_s=v)
+    c_t, _ = p.coefficients(w, 1.225, v_axial_m_per_s=v)
     assert float(c_t) == pytest.approx(0.1111 * 1.225 * 0.254 ** 4 / (4 * math.pi ** 2), rel=1e-9)
 
 

@@ -49,7 +49,7 @@ def test_seed_propulsor_is_the_chain_without_losses():
     thrust = np.array([0.5, 2.0, 3.675, 6.0])
     ss = propulsor_steady_state(c_t, c_m, k_e, k_e, r, 1e-4, u_b, thrust)
     w, _, _, _, u_out = motor_point(thrust, c_t, c_m, k_e, 0.0, r, 0.0)
-    np.testing.assert_array_equal(ss.omega_rad_s, w)
+    np.testing.assert_array_equal(ss.omega_rad_per_s, w)
     np.testing.assert_array_equal(ss.throttle, u_out / u_b)
     sigma = np.array([0.1, 0.5, 1.0])
     np.testing.assert_array_equal(propulsor_speed_at_throttle(sigma, c_m, k_e, k_e, r, u_b),

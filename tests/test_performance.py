@@ -72,9 +72,9 @@ def test_reference_quad_hover_matches_the_hand_computation():
     ev = evaluate(_vehicle())
     h = ev.hover
     assert ev.weight_n == pytest.approx(14.7, rel=1e-14)
-    assert ev.air_density_kg_m3 == pytest.approx(HAND["rho"], rel=HAND_RTOL)
+    assert ev.air_density_kg_per_m3 == pytest.approx(HAND["rho"], rel=HAND_RTOL)
     assert h.thrust_n == pytest.approx(3.675, rel=1e-12)
-    assert h.speed_rad_s == pytest.approx(HAND["omega"], rel=HAND_RTOL)
+    assert h.speed_rad_per_s == pytest.approx(HAND["omega"], rel=HAND_RTOL)
     assert h.speed_rpm == pytest.approx(HAND["rpm"], rel=HAND_RTOL)
     assert h.torque_n_m == pytest.approx(HAND["torque"], rel=HAND_RTOL)
     assert h.motor_current_a == pytest.approx(HAND["i_m"], rel=HAND_RTOL)
@@ -150,7 +150,7 @@ def test_array_core_matches_the_object_api_and_broadcasts():
     ev = evaluate(v)
     from nrotor.model.components import components_from_vehicle
     c = components_from_vehicle(v)
-    ct, cm = c["propeller"].coefficients(np.array(500.0), c["atmosphere"].density_kg_m3)
+    ct, cm = c["propeller"].coefficients(np.array(500.0), c["atmosphere"].density_kg_per_m3)
     m, b = c["motor"], c["battery"]
     # 3 designs: the reference and two heavier copies (broadcast over weight only)
     r = evaluate_designs(np.array([14.7, 20.0, 60.0]), 4, ct, cm, m.k_e, m.no_load_current_a,
@@ -202,9 +202,9 @@ def test_max_payload_means_hovering_at_the_throttle_limit():
 def test_forward_flight_force_balance_and_brute_force_best_range():
     ev = evaluate(_vehicle())
     ff = ev.forward_flight
-    rho, cds = ev.air_density_kg_m3, 0.03
+    rho, cds = ev.air_density_kg_per_m3, 0.03
     # force balance at the maximum speed: drag = W tan(theta_max)
-    drag = 0.5 * rho * cds * ev.max_speed_mps ** 2
+    drag = 0.5 * rho * cds * ev.max_speed_m_per_s ** 2
     assert drag == pytest.approx(14.7 * math.tan(math.radians(ev.max_tilt_deg)), rel=1e-12)
     # brute force: a 20001-point sweep of the range (hover chain at T = W / (4 cos theta))
     th = np.linspace(0, math.radians(ev.max_tilt_deg), 20001)
@@ -220,13 +220,13 @@ def test_forward_flight_force_balance_and_brute_force_best_range():
     # the refined optimum must be at least as good and within 1e-7
     assert ev.max_range_m >= rng.max() * (1 - 1e-9)
     assert ev.max_range_m == pytest.approx(rng.max(), rel=1e-7)
-    assert ff.best_range_speed_mps == pytest.approx(v[np.argmax(rng)], rel=1e-2)
-    assert 0 < ff.best_range_speed_mps < ev.max_speed_mps
+    assert ff.best_range_speed_m_per_s == pytest.approx(v[np.argmax(rng)], rel=1e-2)
+    assert 0 < ff.best_range_speed_m_per_s < ev.max_speed_m_per_s
 
 
 def test_no_drag_area_means_no_forward_flight_and_a_note():
     ev = evaluate(_vehicle(performance__drag_area_m2=None))
-    assert ev.forward_flight is None and ev.max_speed_mps is None and ev.max_range_m is None
+    assert ev.forward_flight is None and ev.max_speed_m_per_s is None and ev.max_range_m is None
     assert any("drag_area_m2" in n for n in ev.notes)
     assert evaluate(_vehicle(performance__drag_area_m2=None), drag_area_m2=0.03).max_range_m > 0
 
@@ -249,7 +249,7 @@ def test_cannot_hover_gives_null_endurance_but_no_exception():
     ev = evaluate(_vehicle(mass__total_kg=4.5))
     assert not ev.hover.feasible and ev.max_tilt_deg is None and ev.max_payload_kg < 0
     d = ev.to_dict()
-    assert d["hover"]["endurance_min"] is None and d["max_speed_mps"] is None
+    assert d["hover"]["endurance_min"] is None and d["max_speed_m_per_s"] is None
 
 
 def test_table_propeller_fixed_point():
@@ -261,17 +261,17 @@ def test_table_propeller_fixed_point():
     ev = evaluate(v)
     from nrotor.model.components import components_from_vehicle
     p = components_from_vehicle(v)["propeller"]
-    w = ev.hover.speed_rad_s
+    w = ev.hover.speed_rad_per_s
     # converged to 1e-12 in w: T(w) = c_T(w) w^2 = 3.675 N to ~1e-11
-    assert float(p.thrust(w, ev.air_density_kg_m3)) == pytest.approx(3.675, rel=1e-10)
-    assert float(p.torque(w, ev.air_density_kg_m3)) == pytest.approx(ev.hover.torque_n_m, rel=1e-10)
+    assert float(p.thrust(w, ev.air_density_kg_per_m3)) == pytest.approx(3.675, rel=1e-10)
+    assert float(p.torque(w, ev.air_density_kg_per_m3)) == pytest.approx(ev.hover.torque_n_m, rel=1e-10)
     # full throttle: the motor's voltage balance holds with the table torque at that speed
     ft = ev.full_throttle
     assert 0.3 < ev.hover.throttle < 0.8 and ft.thrust_n > 3.675
     # extrapolation = "error": the fixed points start inside the table and stay there
     data["propeller"]["extrapolation"] = "error"
     ev2 = evaluate(Vehicle.from_dict(data, source=str(REF)))
-    assert ev2.hover.speed_rad_s == pytest.approx(w, rel=1e-12)
+    assert ev2.hover.speed_rad_per_s == pytest.approx(w, rel=1e-12)
 
 
 def test_redundant_layout_uses_the_trim_and_sums_the_battery_current():
@@ -288,7 +288,7 @@ def test_redundant_layout_uses_the_trim_and_sums_the_battery_current():
     assert f.std() > 0.01
     from nrotor.model.components import components_from_vehicle
     c = components_from_vehicle(Vehicle.from_dict(data, source="hexa.toml"))
-    ct, cm = c["propeller"].coefficients(np.zeros(6), ev.air_density_kg_m3)
+    ct, cm = c["propeller"].coefficients(np.zeros(6), ev.air_density_kg_per_m3)
     m = c["motor"]
     w, torque, i_m, u_m, u_out = motor_point(f, ct, cm, m.k_e, m.no_load_current_a, m.resistance_ohm,
                                              c["esc"].resistance_ohm)
@@ -303,7 +303,7 @@ def test_to_dict_and_table():
     d = json.loads(json.dumps(ev.to_dict(), allow_nan=False))
     for k in ("throttle", "speed_rpm", "battery_current_a", "endurance_min"):
         assert isinstance(d["hover"][k], float)
-    for k in ("max_payload_kg", "max_tilt_deg", "max_speed_mps", "max_range_m"):
+    for k in ("max_payload_kg", "max_tilt_deg", "max_speed_m_per_s", "max_range_m"):
         assert isinstance(d[k], float)
     assert d["warnings"] == []
     s = str(ev)

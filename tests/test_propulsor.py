@@ -29,10 +29,10 @@ def test_steady_state_satisfies_a2_and_eq11():
     rho = float(air_density(10.0, 25.0))
     op = p.steady_state(14.7 / 4, rho)
     # eq. (11): T = c_T w^2 -- rounding only
-    assert float(op.c_t) * float(op.omega_rad_s) ** 2 == pytest.approx(3.675, rel=1e-14)
+    assert float(op.c_t) * float(op.omega_rad_per_s) ** 2 == pytest.approx(3.675, rel=1e-14)
     # (A2): f(w_ss, sigma_ss) = 0 to machine precision, relative to the size of its largest term
     k_e, k_t, r, j, ub = p.motor.k_e, p.motor.k_t, p.motor.resistance_ohm, p.inertia_kg_m2, 12.0
-    f = float(p.f_omega(op.omega_rad_s, op.throttle, rho))
+    f = float(p.f_omega(op.omega_rad_per_s, op.throttle, rho))
     scale = k_t / r * float(op.throttle) * ub / j
     assert abs(f) <= 1e-14 * scale
     # hand computation: c_T = 1.34202e-5 * rho/1.293 (test_components_propeller), rho = 1.18249,
@@ -61,7 +61,7 @@ def test_linearisation_against_central_differences():
     rho = 1.2
     thrust = 3.675
     lin = p.linearise(thrust, rho)
-    w, s = float(lin.omega_rad_s), float(lin.throttle)
+    w, s = float(lin.omega_rad_per_s), float(lin.throttle)
     c_t = float(p.propeller.coefficients(w, rho)[0])
     # central differences of (A1); steps ~ 1e-4 of the operating values, truncation error O(h^2)
     # is exactly zero for the quadratic-in-w and linear-in-sigma (A1), leaving rounding ~1e-9
@@ -93,14 +93,14 @@ def test_vectorised_matches_scalar_designs():
     thrust = rng.uniform(2, 40, n)
     ss = propulsor_steady_state(c_t, c_m, k_e, k_e, r, j, u_b, thrust)
     lin = propulsor_linearisation(c_t, c_m, k_e, k_e, r, j, u_b, thrust)
-    assert ss.omega_rad_s.shape == lin.a_f.shape == (n,)
+    assert ss.omega_rad_per_s.shape == lin.a_f.shape == (n,)
     for i in (0, 999, 1999):  # element i equals the scalar call with the i-th design
         si = propulsor_steady_state(c_t[i], c_m[i], k_e[i], k_e[i], r[i], j[i], u_b[i], thrust[i])
         li = propulsor_linearisation(c_t[i], c_m[i], k_e[i], k_e[i], r[i], j[i], u_b[i], thrust[i])
         assert float(si.throttle) == pytest.approx(ss.throttle[i], rel=1e-15)
         assert float(li.b_sigma) == pytest.approx(lin.b_sigma[i], rel=1e-15)
     # (A2) residual over all designs: rounding only
-    res = propulsor_f_omega(ss.omega_rad_s, ss.throttle, c_m, k_e, k_e, r, j, u_b)
+    res = propulsor_f_omega(ss.omega_rad_per_s, ss.throttle, c_m, k_e, k_e, r, j, u_b)
     scale = k_e / r * ss.throttle * u_b / j
     assert np.all(np.abs(res) <= 1e-13 * scale)
     assert ss.reachable.dtype == bool and ss.reachable.any() and not ss.reachable.all()
@@ -113,7 +113,7 @@ def test_chain_fields_and_flags():
     op = p.steady_state(np.array([3.675, 40.0]), 1.2)
     m = p.motor
     i = op.torque_n_m / m.k_t + 0.5
-    u = m.k_e * op.omega_rad_s + i * 0.101
+    u = m.k_e * op.omega_rad_per_s + i * 0.101
     np.testing.assert_allclose(op.chain_motor_current_a, i, rtol=1e-15)
     np.testing.assert_allclose(op.chain_throttle, (u + i * 0.008) / 12.0, rtol=1e-15)
     # 40 N on a 10-in propeller is far beyond a 12 V, 19 A system
@@ -142,13 +142,13 @@ def test_table_propeller_fixed_point():
     p = Propulsor(prop, mot, battery_voltage_v=12.0)
     op = p.steady_state(np.array([2.0, 3.675]), 1.2)
     # the coefficients used are the table's at the solved speed, and T = c_T(w) w^2 holds
-    ct_w, cm_w = prop.coefficients(op.omega_rad_s, 1.2)
+    ct_w, cm_w = prop.coefficients(op.omega_rad_per_s, 1.2)
     np.testing.assert_allclose(op.c_t, ct_w, rtol=1e-12)  # fixed-point tolerance 1e-13
-    np.testing.assert_allclose(ct_w * op.omega_rad_s ** 2, [2.0, 3.675], rtol=1e-12)
+    np.testing.assert_allclose(ct_w * op.omega_rad_per_s ** 2, [2.0, 3.675], rtol=1e-12)
     w1 = float(p.speed_at_throttle(0.6, 1.2))
     t1 = float(p.thrust_at_throttle(0.6, 1.2))
     assert float(p.steady_state(t1, 1.2).throttle) == pytest.approx(0.6, rel=1e-10)
-    assert float(p.steady_state(t1, 1.2).omega_rad_s) == pytest.approx(w1, rel=1e-10)
+    assert float(p.steady_state(t1, 1.2).omega_rad_per_s) == pytest.approx(w1, rel=1e-10)
 
 
 def test_bad_input():
@@ -186,7 +186,7 @@ def test_linear_model_matches_a_nonlinear_simulation_of_a1():
     p = _quad()
     rho = 1.2
     lin = p.linearise(3.675, rho)
-    w0, s0 = float(lin.omega_rad_s), float(lin.throttle)
+    w0, s0 = float(lin.omega_rad_per_s), float(lin.throttle)
     ds = 1e-3
     t = np.linspace(0.0, 5 * float(lin.time_constant_s), 50)
     sol = solve_ivp(lambda _t, w: [float(p.f_omega(w[0], s0 + ds, rho))], (0.0, t[-1]), [w0],

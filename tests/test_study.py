@@ -35,7 +35,7 @@ def test_base_study_defaults_and_si(tmp_path):
     assert s.max_diameter_m == pytest.approx(1.2, rel=1e-15)      # mm -> m, exact to rounding
     assert s.min_hover_endurance_min == pytest.approx(20.0, rel=1e-15)   # 1200 s = 20 min
     assert s.steps is None and s.trim == "least_squares" and s.diameter_of == "hubs"
-    assert s.air_density_kg_m3 == 1.293          # seed 002 §III.B.1 default
+    assert s.air_density_kg_per_m3 == 1.293          # seed 002 §III.B.1 default
     assert s.arm_length_m is None                # "max"
 
 

@@ -127,7 +127,7 @@ class PowerTrain:
 
     @property
     def rho(self) -> float:
-        return float(self.atmosphere.density_kg_m3)
+        return float(self.atmosphere.density_kg_per_m3)
 
     @property
     def temperature_k(self) -> float:
@@ -137,7 +137,7 @@ class PowerTrain:
         return float(isa_temperature_k(a.altitude_m))
 
     @property
-    def speed_of_sound_mps(self) -> float:
+    def speed_of_sound_m_per_s(self) -> float:
         return math.sqrt(1.4 * 287.05 * self.temperature_k)
 
     @property
@@ -210,7 +210,7 @@ class HoverPoint:
 
     feasible: bool
     thrust_n: float
-    speed_rad_s: float
+    speed_rad_per_s: float
     speed_rpm: float
     torque_n_m: float
     motor_current_a: float
@@ -257,13 +257,13 @@ class ForwardFlight:
 
     drag_area_m2: float
     tilt_deg: np.ndarray
-    speed_mps: np.ndarray
+    speed_m_per_s: np.ndarray
     battery_current_a: np.ndarray
     endurance_min: np.ndarray
     range_m: np.ndarray
-    max_speed_mps: float
+    max_speed_m_per_s: float
     max_range_m: float
-    best_range_speed_mps: float
+    best_range_speed_m_per_s: float
     best_range_tilt_deg: float
 
     def to_dict(self) -> dict:
@@ -278,7 +278,7 @@ class Evaluation:
     n_rotors: int
     mass_kg: float
     weight_n: float
-    air_density_kg_m3: float
+    air_density_kg_per_m3: float
     temperature_c: float
     throttle_limit: float
     battery_sag: bool
@@ -289,7 +289,7 @@ class Evaluation:
     forward_flight: ForwardFlight | None
     max_payload_kg: float
     max_tilt_deg: float | None
-    max_speed_mps: float | None
+    max_speed_m_per_s: float | None
     max_range_m: float | None
     acai_n: float
     doc: dict | None
@@ -307,7 +307,7 @@ class Evaluation:
         rows = [
             (f"nrotor evaluate: {self.vehicle}", ""),
             ("rotors / mass / weight", f"{self.n_rotors} / {self.mass_kg:.3f} kg / {self.weight_n:.2f} N"),
-            ("air density / temperature", f"{self.air_density_kg_m3:.4f} kg/m^3 / {self.temperature_c:.1f} C"),
+            ("air density / temperature", f"{self.air_density_kg_per_m3:.4f} kg/m^3 / {self.temperature_c:.1f} C"),
             ("", ""),
             ("HOVER" + ("" if h.feasible else " (NOT POSSIBLE)"), ""),
             ("thrust per rotor", num(h.thrust_n, ".3f") + " N"),
@@ -330,11 +330,11 @@ class Evaluation:
             (f"LIMITS (throttle {self.throttle_limit:g})", ""),
             ("max payload", num(self.max_payload_kg, ".3f") + " kg"),
             ("max tilt", num(self.max_tilt_deg, ".1f") + " deg"),
-            ("max speed", num(self.max_speed_mps, ".2f") + " m/s"),
+            ("max speed", num(self.max_speed_m_per_s, ".2f") + " m/s"),
             ("max range", num(self.max_range_m, ".0f") + " m"),
         ]
         if self.forward_flight is not None:
-            rows.append(("best-range speed", num(self.forward_flight.best_range_speed_mps, ".2f") + " m/s"))
+            rows.append(("best-range speed", num(self.forward_flight.best_range_speed_m_per_s, ".2f") + " m/s"))
         rows += [("", ""), ("CONTROL AUTHORITY", ""), ("ACAI (hover, thrust in [0, T_full])",
                                                        num(self.acai_n, ".4g"))]
         if self.doc is not None:
@@ -371,7 +371,7 @@ def _throttle_point(pt: PowerTrain, sigma, n, battery_sag) -> ThrottlePoint:
         speed_rpm=float(p["omega"]) * RPM, motor_current_a=float(p["i_m"]), motor_voltage_v=float(p["u_m"]),
         esc_input_current_a=float(p["i_esc"]), battery_current_a=i_b, battery_voltage_v=float(p["u_e"]),
         power_w=float(p["u_e"]) * i_b, endurance_min=float(pt.battery.endurance_s(i_b)) / 60.0,
-        tip_mach=float(p["omega"]) * pt.propeller.diameter_m / 2.0 / pt.speed_of_sound_mps)
+        tip_mach=float(p["omega"]) * pt.propeller.diameter_m / 2.0 / pt.speed_of_sound_m_per_s)
 
 
 def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str | None = None,
@@ -451,7 +451,7 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
     esc_in_power = u_e * float(np.sum(h["i_esc"]))
     endurance = float(bat.endurance_s(i_b)) / 60.0 if feasible else float("nan")
     hover = HoverPoint(
-        feasible=feasible, thrust_n=float(f[k]), speed_rad_s=float(h["omega"][k]),
+        feasible=feasible, thrust_n=float(f[k]), speed_rad_per_s=float(h["omega"][k]),
         speed_rpm=float(h["omega"][k]) * RPM, torque_n_m=float(h["torque"][k]),
         motor_current_a=float(h["i_m"][k]), motor_voltage_v=float(h["u_m"][k]), throttle=float(sig[k]),
         esc_input_current_a=float(h["i_esc"][k]), battery_current_a=i_b, battery_voltage_v=u_e,
@@ -509,12 +509,12 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
                      "(m, rad, m/s, rad/s, N)")
 
     return Evaluation(
-        vehicle=vehicle.name, n_rotors=n, mass_kg=vehicle.mass_kg, weight_n=W, air_density_kg_m3=pt.rho,
+        vehicle=vehicle.name, n_rotors=n, mass_kg=vehicle.mass_kg, weight_n=W, air_density_kg_per_m3=pt.rho,
         temperature_c=pt.temperature_k - 273.15, throttle_limit=float(throttle_limit),
         battery_sag=bool(battery_sag), trim_method=trim, hover=hover, full_throttle=full,
         at_throttle_limit=lim, forward_flight=ff,
         max_payload_kg=max_payload,
-        max_tilt_deg=max_tilt, max_speed_mps=None if ff is None else ff.max_speed_mps,
+        max_tilt_deg=max_tilt, max_speed_m_per_s=None if ff is None else ff.max_speed_m_per_s,
         max_range_m=None if ff is None else ff.max_range_m, acai_n=acai_n, doc=doc_out,
         warnings=warnings, notes=notes)
 
@@ -542,6 +542,6 @@ def _forward_flight(pt: PowerTrain, f, W, cds, theta_max, battery_sag, points) -
     bv, bi = state(best_th)
     best_range = float(bv[0] * q / bi[0])
     return ForwardFlight(
-        drag_area_m2=float(cds), tilt_deg=np.degrees(th), speed_mps=v, battery_current_a=i_b,
-        endurance_min=endurance_s(q, i_b) / 60.0, range_m=rng, max_speed_mps=float(v[-1]), max_range_m=best_range,
-        best_range_speed_mps=float(bv[0]), best_range_tilt_deg=math.degrees(best_th))
+        drag_area_m2=float(cds), tilt_deg=np.degrees(th), speed_m_per_s=v, battery_current_a=i_b,
+        endurance_min=endurance_s(q, i_b) / 60.0, range_m=rng, max_speed_m_per_s=float(v[-1]), max_range_m=best_range,
+        best_range_speed_m_per_s=float(bv[0]), best_range_tilt_deg=math.degrees(best_th))

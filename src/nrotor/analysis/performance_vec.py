@@ -57,13 +57,13 @@ class DesignResults:
 
     can_hover: np.ndarray
     hover_throttle: np.ndarray
-    hover_omega_rad_s: np.ndarray
+    hover_omega_rad_per_s: np.ndarray
     hover_motor_current_a: np.ndarray
     hover_motor_voltage_v: np.ndarray
     hover_battery_current_a: np.ndarray
     hover_endurance_min: np.ndarray
     full_thrust_n: np.ndarray
-    full_omega_rad_s: np.ndarray
+    full_omega_rad_per_s: np.ndarray
     full_motor_current_a: np.ndarray
     full_battery_current_a: np.ndarray
     full_endurance_min: np.ndarray
@@ -136,13 +136,13 @@ def evaluate_designs(weight_n, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, 
     out = dict(
         can_hover=ok,
         hover_throttle=np.where(ok, h["sigma"], nan),
-        hover_omega_rad_s=h["omega"] + 0.0 * i_b,
+        hover_omega_rad_per_s=h["omega"] + 0.0 * i_b,
         hover_motor_current_a=h["i_m"] + 0.0 * i_b,
         hover_motor_voltage_v=h["u_m"] + 0.0 * i_b,
         hover_battery_current_a=i_b,
         hover_endurance_min=endurance_s(q, i_b) / 60.0,
         full_thrust_n=full["thrust"],
-        full_omega_rad_s=full["omega"],
+        full_omega_rad_per_s=full["omega"],
         full_motor_current_a=full["i_m"],
         full_battery_current_a=full["i_b"],
         full_endurance_min=endurance_s(q, full["i_b"]) / 60.0,

@@ -68,7 +68,7 @@ from .estimation import CELL_VOLTAGE_V, NO_LOAD_VOLTAGE_V, EstimationRules, _sig
 
 __all__ = [
     "SEED_ROWS", "ANCHOR_BLOCKS", "SHEETS", "STANDARD_PROPS", "STANDARD_CELLS",
-    "NO_LOAD_SPEED_FIT", "PROP_DIAMETER_FIT", "tip_speed_m_s", "TIP_SPEED_MAX_M_S",
+    "NO_LOAD_SPEED_FIT", "PROP_DIAMETER_FIT", "tip_speed_m_per_s", "TIP_SPEED_MAX_M_S",
     "N_GROUPS", "Block", "layout", "cells_for_kv", "choose_props", "build_default_groups",
     "default_groups_csv", "shipped_path", "main",
 ]
@@ -188,7 +188,7 @@ def cells_for_kv(kv_rpm_per_v: float) -> int:
     return min(STANDARD_CELLS, key=lambda c: (abs(c - want), c))
 
 
-def tip_speed_m_s(diameter_in: float, kv_rpm_per_v: float, voltage_v: float) -> float:
+def tip_speed_m_per_s(diameter_in: float, kv_rpm_per_v: float, voltage_v: float) -> float:
     """No-load tip speed ``pi D K_V U_b / 60`` in m/s."""
     return math.pi * diameter_in * 0.0254 * kv_rpm_per_v * voltage_v / 60.0
 
@@ -201,7 +201,7 @@ def choose_props(kv_rpm_per_v: float, count: int) -> tuple[tuple[float, float], 
     """
     target = math.log(float(PROP_DIAMETER_FIT.predict(kv_rpm_per_v=kv_rpm_per_v)))
     u = CELL_VOLTAGE_V * cells_for_kv(kv_rpm_per_v)
-    allowed = [p for p in STANDARD_PROPS if tip_speed_m_s(p[0], kv_rpm_per_v, u) <= TIP_SPEED_MAX_M_S]
+    allowed = [p for p in STANDARD_PROPS if tip_speed_m_per_s(p[0], kv_rpm_per_v, u) <= TIP_SPEED_MAX_M_S]
     ranked = sorted(allowed, key=lambda p: (abs(math.log(p[0]) - target), p[0], p[1]))
     return tuple(sorted((float(d), float(h)) for d, h in ranked[:count]))
 

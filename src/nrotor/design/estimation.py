@@ -221,7 +221,7 @@ class MotorEstimate:
         Current at full throttle with the sizing propeller (seed 002 (A1): K_t I = torque).
     max_torque_n_m : float
         Torque at full throttle = the motor's rated maximum torque.
-    full_throttle_speed_rad_s : float
+    full_throttle_speed_rad_per_s : float
         ω solving (A2) at σ = 1.
     full_throttle_thrust_n : float
         c_T ω² of the sizing propeller at that speed.
@@ -233,7 +233,7 @@ class MotorEstimate:
     diameter_m: float
     max_current_a: float
     max_torque_n_m: float
-    full_throttle_speed_rad_s: float
+    full_throttle_speed_rad_per_s: float
     full_throttle_thrust_n: float
 
     def to_dict(self) -> dict:
@@ -381,7 +381,7 @@ class EstimationRules:
         w, ke = self.full_throttle_speed(kv_rad_per_s_per_v, voltage_v, resistance_ohm,
                                          no_load_current_a, c_m, no_load_voltage_v)
         torque = c_m * w * w
-        return {"speed_rad_s": float(w), "torque_n_m": float(torque),
+        return {"speed_rad_per_s": float(w), "torque_n_m": float(torque),
                 "current_a": float(torque / ke), "thrust_n": float(c_t * w * w)}
 
     def size_motor(self, kv_rad_per_s_per_v: float, voltage_v: float, diameter_m: float,

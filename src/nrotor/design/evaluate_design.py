@@ -150,7 +150,7 @@ class GroupTable:
     def for_study(cls, study: Study) -> "GroupTable":
         path = study.catalogue_path()
         df = default_groups() if path == "default" else load_catalog(path, "groups")
-        return cls.from_frame(df, study.air_density_kg_m3)
+        return cls.from_frame(df, study.air_density_kg_per_m3)
 
     def index(self, ids, field: str = "catalogue.ids", file: str | None = None) -> np.ndarray:
         """Row indices of catalogue IDs (InputError for an unknown ID)."""
@@ -589,7 +589,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     kmat = np.transpose(input_map(Bf, mass, inertia), (0, 2, 1))   # (N, n, 4)
 
     # hover chain per group (each group has its own battery pack, ``docs/optimization.md``)
-    _, i_m, _, u_out = motor_point_at_speed(lin.omega_rad_s, c_m, k_e, g.i0[idx], r_m, g.esc_r[idx])
+    _, i_m, _, u_out = motor_point_at_speed(lin.omega_rad_per_s, c_m, k_e, g.i0[idx], r_m, g.esc_r[idx])
     nd = study.n_groups
     endurance = np.full(N, np.inf)
     chain = np.zeros(N)

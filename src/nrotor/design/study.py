@@ -122,7 +122,7 @@ class Study:
     inertia_kg_m2: tuple | None = None
     groups_source: str = "default"
     group_ids: tuple = ()                      # per group: tuple of allowed IDs (empty = all)
-    air_density_kg_m3: float = 1.293
+    air_density_kg_per_m3: float = 1.293
     mode: str = "enumerate"
     designs: tuple = ()                        # mode "list": tuples of one ID per group
     recovery_times_s: tuple = (0.05,)
@@ -303,7 +303,7 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
         if not p.is_file():
             raise cat.error("groups", "catalogue file not found (paths are relative to the study file)",
                             kw["groups_source"])
-    kw["air_density_kg_m3"] = cat.quantity("air_density", "density", 1.293, positive=True)
+    kw["air_density_kg_per_m3"] = cat.quantity("air_density", "density", 1.293, positive=True)
     ids_all = _positive_list(cat, "ids", "ID", integer=True) if cat.has("ids") else ()
     per = []
     for g in range(nd):

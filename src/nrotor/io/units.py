@@ -47,7 +47,7 @@ FACTORS: dict[str, float] = {
     # inertia
     "kg_m2": 1.0, "g_cm2": 1e-7,
     # density, speed, temperature offset
-    "kg_per_m3": 1.0, "m_per_s": 1.0, "mps": 1.0,
+    "kg_per_m3": 1.0, "m_per_s": 1.0,
     "n_per_rad2_s2": 1.0, "n_m_per_rad2_s2": 1.0,
     "1_per_s": 1.0,
     "c": 1.0,  # C rate (1/h multiple of capacity): kept as a plain number
@@ -75,7 +75,7 @@ FAMILIES: dict[str, tuple[str, ...]] = {
     "inertia": ("kg_m2", "g_cm2"),
     "speed_constant": ("rpm_per_v",),
     "density": ("kg_per_m3",),
-    "speed": ("m_per_s", "mps"),
+    "speed": ("m_per_s",),
     "thrust_coefficient": ("n_per_rad2_s2",),
     "torque_coefficient": ("n_m_per_rad2_s2",),
     "rate": ("1_per_s",),

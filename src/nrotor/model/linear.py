@@ -298,7 +298,7 @@ def _vehicle_propulsion(vehicle, trim: str):
                              "and battery)", file=vehicle.source, field=key)
     c = components_from_vehicle(vehicle)
     prop = Propulsor(c["propeller"], c["motor"], c["esc"], battery_voltage_v=c["battery"].voltage_v)
-    rho = c["atmosphere"].density_kg_m3
+    rho = c["atmosphere"].density_kg_per_m3
     n = vehicle.n_rotors
     weight = vehicle.mass_kg * G0
     op = prop.steady_state(weight / n, rho)

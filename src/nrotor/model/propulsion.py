@@ -285,10 +285,10 @@ class PropulsorRotor:
         from .components.powertrain import speed_fixed_point, uniform_throttle_point
         from .components.propulsor import Propulsor
 
-        rho = float(atmosphere.density_kg_m3)
+        rho = float(atmosphere.density_kg_per_m3)
         pr = Propulsor(propeller, motor, esc, battery_voltage_v=battery.voltage_v)
         hover = pr.steady_state(hover_thrust_n, rho)
-        w_h = float(hover.omega_rad_s)
+        w_h = float(hover.omega_rad_per_s)
         r_e = 0.0 if esc is None else float(esc.resistance_ohm)
         # static thrust curve: every rotor at throttle s (battery sag included), the performance chain
         # (uniform_throttle_point); rpm-dependent coefficients by the one fixed point of the power train
@@ -323,7 +323,7 @@ class PropulsorRotor:
     # -------------------------------------------------------------- physical constants
     @property
     def air_density_kg_per_m3(self) -> float:
-        return float(self.atmosphere.density_kg_m3)
+        return float(self.atmosphere.density_kg_per_m3)
 
     @property
     def esc_resistance_ohm(self) -> float:

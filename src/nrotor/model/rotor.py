@@ -288,7 +288,7 @@ class RotorModel:
         env = vehicle.section("environment")
         # one density for every model of the same file: altitude/temperature (ISA) or a given
         # density, exactly as the performance and linear models read [environment]
-        rho = Atmosphere.from_section(env).density_kg_m3
+        rho = Atmosphere.from_section(env).density_kg_per_m3
         g = env.quantity("gravity", "acceleration", DEFAULT_GRAVITY, positive=True)
         if not vehicle.has_section("rotor"):
             raise InputError("required table [rotor] is missing", file=vehicle.source, field="rotor")

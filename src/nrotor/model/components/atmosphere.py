@@ -133,9 +133,9 @@ class Atmosphere:
 
     Examples
     --------
-    >>> Atmosphere(altitude_m=1000.0).density_kg_m3.__round__(4)
+    >>> Atmosphere(altitude_m=1000.0).density_kg_per_m3.__round__(4)
     1.1117
-    >>> Atmosphere(density_kg_m3_override=1.293).density_kg_m3
+    >>> Atmosphere(density_kg_m3_override=1.293).density_kg_per_m3
     1.293
     """
 
@@ -153,7 +153,7 @@ class Atmosphere:
                              value=self.density_kg_m3_override)
 
     @property
-    def density_kg_m3(self) -> float:
+    def density_kg_per_m3(self) -> float:
         """Air density, kg/m³ (the override when given, else :func:`air_density`)."""
         if self.density_kg_m3_override is not None:
             return float(self.density_kg_m3_override)
@@ -184,5 +184,5 @@ class Atmosphere:
 
     def to_dict(self) -> dict:
         d = asdict(self)
-        d["density_kg_m3"] = self.density_kg_m3
+        d["density_kg_per_m3"] = self.density_kg_per_m3
         return d

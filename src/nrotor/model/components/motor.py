@@ -90,9 +90,9 @@ def motor_current(torque_n_m, k_t, no_load_current_a=0.0):
     return np.asarray(torque_n_m) / k_t + no_load_current_a
 
 
-def motor_voltage(omega_rad_s, current_a, k_e, resistance_ohm):
+def motor_voltage(omega_rad_per_s, current_a, k_e, resistance_ohm):
     """Motor terminal voltage :math:`U_m = K_e ϖ + i_m R_m` (V), seed 002 eq. (9) rearranged."""
-    return k_e * np.asarray(omega_rad_s) + np.asarray(current_a) * resistance_ohm
+    return k_e * np.asarray(omega_rad_per_s) + np.asarray(current_a) * resistance_ohm
 
 
 @dataclass(frozen=True)
@@ -152,9 +152,9 @@ class Motor:
         """Motor current at shaft torque (A), with or without the no-load current."""
         return motor_current(torque_n_m, self.k_t, self.no_load_current_a if include_no_load else 0.0)
 
-    def voltage(self, omega_rad_s, current_a):
+    def voltage(self, omega_rad_per_s, current_a):
         """Terminal voltage at speed and current (V)."""
-        return motor_voltage(omega_rad_s, current_a, self.k_e, self.resistance_ohm)
+        return motor_voltage(omega_rad_per_s, current_a, self.k_e, self.resistance_ohm)
 
     @classmethod
     def from_section(cls, s) -> "Motor":

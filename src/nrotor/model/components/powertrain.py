@@ -81,7 +81,7 @@ def rotor_speed_at_thrust(thrust_n, c_t):
     return np.sqrt(np.asarray(thrust_n, dtype=float) / c_t)
 
 
-def rotor_thrust(omega_rad_s, c_t):
+def rotor_thrust(omega_rad_per_s, c_t):
     """Thrust ``T = c_T w^2`` (seed 002 eq. (7)), N.
 
     Examples
@@ -89,10 +89,10 @@ def rotor_thrust(omega_rad_s, c_t):
     >>> round(float(rotor_thrust(500.0, 1.2e-5)), 12)
     3.0
     """
-    return c_t * np.asarray(omega_rad_s, dtype=float) ** 2
+    return c_t * np.asarray(omega_rad_per_s, dtype=float) ** 2
 
 
-def rotor_torque(omega_rad_s, c_m):
+def rotor_torque(omega_rad_per_s, c_m):
     """Reaction torque ``M = c_M w^2`` (seed 002 eq. (7)), N m.
 
     Examples
@@ -100,7 +100,7 @@ def rotor_torque(omega_rad_s, c_m):
     >>> round(float(rotor_torque(500.0, 2e-7)), 12)
     0.05
     """
-    return c_m * np.asarray(omega_rad_s, dtype=float) ** 2
+    return c_m * np.asarray(omega_rad_per_s, dtype=float) ** 2
 
 
 # ----------------------------------------------------------------------------- motor at a voltage
@@ -187,7 +187,7 @@ def motor_point(thrust_n, c_t, c_m, k_e, i0, r_m, r_e=0.0):
     return (w,) + motor_point_at_speed(w, c_m, k_e, i0, r_m, r_e)
 
 
-def motor_point_at_speed(omega_rad_s, c_m, k_e, i0, r_m, r_e=0.0):
+def motor_point_at_speed(omega_rad_per_s, c_m, k_e, i0, r_m, r_e=0.0):
     """Chain steps 2-3 at a known rotor speed: torque, motor current and voltage, ESC output voltage.
 
     ``M = c_M w^2`` (seed 002 eq. (7)), ``I_m = M / K_t + I_0``, ``U_m = K_e w + I_m R_m`` (eq. (9)
@@ -203,9 +203,9 @@ def motor_point_at_speed(omega_rad_s, c_m, k_e, i0, r_m, r_e=0.0):
     >>> [round(float(x), 4) for x in motor_point_at_speed(632.4555, 2e-7, 0.01, 0.5, 0.1, 0.01)]
     [0.08, 8.5, 7.1746, 7.2596]
     """
-    torque = rotor_torque(omega_rad_s, c_m)
+    torque = rotor_torque(omega_rad_per_s, c_m)
     i_m = motor_current(torque, k_e, i0)
-    u_m = motor_voltage(omega_rad_s, i_m, k_e, r_m)
+    u_m = motor_voltage(omega_rad_per_s, i_m, k_e, r_m)
     return torque, i_m, u_m, esc_output_voltage(u_m, i_m, r_e)
 
 
@@ -349,7 +349,7 @@ def _start_omega(propeller) -> float:
     return 0.0
 
 
-def speed_fixed_point(propeller, rho, speed, shape=(), v_axial_m_s=0.0, rtol=FIXED_POINT_RTOL,
+def speed_fixed_point(propeller, rho, speed, shape=(), v_axial_m_per_s=0.0, rtol=FIXED_POINT_RTOL,
                       max_iter=FIXED_POINT_MAX_ITER):
     """Operating speed of a propeller whose coefficients may depend on the speed.
 
@@ -371,7 +371,7 @@ def speed_fixed_point(propeller, rho, speed, shape=(), v_axial_m_s=0.0, rtol=FIX
         ``speed(c_t, c_m) -> w`` (arrays of ``shape``), rad/s.
     shape : tuple
         Shape of the operating points (of ``speed``'s result).
-    v_axial_m_s : float
+    v_axial_m_per_s : float
         Axial inflow speed (only tables with advance-ratio data use it), m/s.
 
     Returns
@@ -387,16 +387,16 @@ def speed_fixed_point(propeller, rho, speed, shape=(), v_axial_m_s=0.0, rtol=FIX
     >>> round(float(rotor_thrust(w, ct)), 12)
     3.0
     """
-    ct, cm = propeller.coefficients(np.full(shape, _start_omega(propeller)), rho, v_axial_m_s)
+    ct, cm = propeller.coefficients(np.full(shape, _start_omega(propeller)), rho, v_axial_m_per_s)
     w = speed(ct, cm)
     if not isinstance(propeller, TablePropeller):
         return w, ct, cm
     for _ in range(max_iter):
-        ct, cm = propeller.coefficients(w, rho, v_axial_m_s)
+        ct, cm = propeller.coefficients(w, rho, v_axial_m_per_s)
         w_new = speed(ct, cm)
         done = np.all(np.abs(w_new - w) <= rtol * np.maximum(w, 1.0))
         w = w_new
         if done:
             break
-    ct, cm = propeller.coefficients(w, rho, v_axial_m_s)
+    ct, cm = propeller.coefficients(w, rho, v_axial_m_per_s)
     return w, ct, cm

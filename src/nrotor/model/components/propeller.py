@@ -237,42 +237,42 @@ class Propeller(ABC):
     def ct_cp(self, rpm, J=0.0, rho=1.225):
         """Dimensionless ``(C_T, C_P)`` (UIUC convention) at ``rpm`` and advance ratio ``J``."""
 
-    def coefficients(self, omega_rad_s, rho, v_axial_m_s=0.0):
+    def coefficients(self, omega_rad_per_s, rho, v_axial_m_per_s=0.0):
         """``(c_T, c_M)`` of seed 002 eq. (7) in N/(rad/s)² and N·m/(rad/s)² (broadcast).
 
-        ``v_axial_m_s`` is the axial inflow speed (climb), giving J = V/(nD); only tables with J data
+        ``v_axial_m_per_s`` is the axial inflow speed (climb), giving J = V/(nD); only tables with J data
         (APC) use it.
         """
-        omega = np.asarray(omega_rad_s, dtype=float)
+        omega = np.asarray(omega_rad_per_s, dtype=float)
         if np.any(~np.isfinite(omega)) or np.any(omega < 0):
-            raise InputError("must be finite and >= 0", field="omega_rad_s",
+            raise InputError("must be finite and >= 0", field="omega_rad_per_s",
                              value=float(np.min(omega)))
         _positive("rho", rho)
         n = omega / TWO_PI
-        v = np.asarray(v_axial_m_s, dtype=float)
+        v = np.asarray(v_axial_m_per_s, dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):
             j = np.where(n > 0, v / (np.where(n > 0, n, 1.0) * self.diameter_m), 0.0)
         ct, cp = self.ct_cp(60.0 * n, j, rho)
         return dimensional_from_uiuc(ct, cp, rho, self.diameter_m)
 
-    def thrust(self, omega_rad_s, rho, v_axial_m_s=0.0):
+    def thrust(self, omega_rad_per_s, rho, v_axial_m_per_s=0.0):
         """Thrust ``c_T ϖ²``, N (seed 002 eq. 7)."""
-        ct, _ = self.coefficients(omega_rad_s, rho, v_axial_m_s)
-        return ct * np.asarray(omega_rad_s, dtype=float) ** 2
+        ct, _ = self.coefficients(omega_rad_per_s, rho, v_axial_m_per_s)
+        return ct * np.asarray(omega_rad_per_s, dtype=float) ** 2
 
-    def torque(self, omega_rad_s, rho, v_axial_m_s=0.0):
+    def torque(self, omega_rad_per_s, rho, v_axial_m_per_s=0.0):
         """Reaction torque ``c_M ϖ²``, N·m (seed 002 eq. 7)."""
-        _, cm = self.coefficients(omega_rad_s, rho, v_axial_m_s)
-        return cm * np.asarray(omega_rad_s, dtype=float) ** 2
+        _, cm = self.coefficients(omega_rad_per_s, rho, v_axial_m_per_s)
+        return cm * np.asarray(omega_rad_per_s, dtype=float) ** 2
 
-    def power(self, omega_rad_s, rho, v_axial_m_s=0.0):
+    def power(self, omega_rad_per_s, rho, v_axial_m_per_s=0.0):
         """Shaft power ``c_M ϖ³``, W."""
-        return self.torque(omega_rad_s, rho, v_axial_m_s) * np.asarray(omega_rad_s, dtype=float)
+        return self.torque(omega_rad_per_s, rho, v_axial_m_per_s) * np.asarray(omega_rad_per_s, dtype=float)
 
-    def tip_mach(self, omega_rad_s, temperature_k=288.15):
+    def tip_mach(self, omega_rad_per_s, temperature_k=288.15):
         """Tip Mach number ``ϖ D/2 / a`` with ``a = sqrt(1.4 · 287.05 · T)``."""
         a = np.sqrt(1.4 * 287.05 * np.asarray(temperature_k, dtype=float))
-        return np.asarray(omega_rad_s, dtype=float) * self.diameter_m / 2.0 / a
+        return np.asarray(omega_rad_per_s, dtype=float) * self.diameter_m / 2.0 / a
 
     def to_dict(self) -> dict:
         d = {"kind": self.kind}
@@ -401,8 +401,8 @@ class BladeElementPropeller(Propeller):
         shape = np.broadcast(np.asarray(rpm), np.asarray(J)).shape
         return np.broadcast_to(ct, shape).copy(), np.broadcast_to(cp, shape).copy()
 
-    def coefficients(self, omega_rad_s, rho, v_axial_m_s=0.0):
-        omega = np.asarray(omega_rad_s, dtype=float)
+    def coefficients(self, omega_rad_per_s, rho, v_axial_m_per_s=0.0):
+        omega = np.asarray(omega_rad_per_s, dtype=float)
         _positive("rho", rho)
         ct, cm = eq8_coefficients(self.diameter_m, self.pitch_m, self.blades, rho, **self.constants)
         return np.broadcast_to(ct, omega.shape) * 1.0, np.broadcast_to(cm, omega.shape) * 1.0
@@ -468,8 +468,8 @@ class ConstantPropeller(Propeller):
     def _scale(self, rho):
         return 1.0 if self.reference_density is None else np.asarray(rho) / self.reference_density
 
-    def coefficients(self, omega_rad_s, rho, v_axial_m_s=0.0):
-        omega = np.asarray(omega_rad_s, dtype=float)
+    def coefficients(self, omega_rad_per_s, rho, v_axial_m_per_s=0.0):
+        omega = np.asarray(omega_rad_per_s, dtype=float)
         _positive("rho", rho)
         s = self._scale(rho)
         return (np.broadcast_to(self.c_t * s, omega.shape) * 1.0,

@@ -31,7 +31,7 @@ assumes constants.
 Examples
 --------
 >>> ss = propulsor_steady_state(1.2e-5, 2e-7, 0.0107, 0.0107, 0.101, 1e-4, 12.0, 3.675)
->>> round(float(ss.omega_rad_s), 2), round(float(ss.throttle), 4)
+>>> round(float(ss.omega_rad_per_s), 2), round(float(ss.throttle), 4)
 (553.4, 0.5416)
 >>> lin = propulsor_linearisation(1.2e-5, 2e-7, 0.0107, 0.0107, 0.101, 1e-4, 12.0, 3.675)
 >>> round(float(lin.a_f), 3), round(float(lin.b_sigma), 1)
@@ -86,7 +86,7 @@ def _arr(v):
 class SteadyState(NamedTuple):
     """Arrays of :func:`propulsor_steady_state` (one element per design)."""
 
-    omega_rad_s: np.ndarray   #: ϖ_ss = sqrt(T/c_T), rad/s (eq. 11)
+    omega_rad_per_s: np.ndarray   #: ϖ_ss = sqrt(T/c_T), rad/s (eq. 11)
     throttle: np.ndarray      #: σ_ss from (A2)/(16)
     torque_n_m: np.ndarray    #: c_M ϖ_ss², N·m
     current_a: np.ndarray     #: seed-model motor current (σU_b − K_e ϖ)/R_m = M/K_t, A
@@ -102,7 +102,7 @@ class Linearisation(NamedTuple):
 
     a_f: np.ndarray           #: 1/s, eq. (15)
     b_sigma: np.ndarray       #: N/s per unit throttle, eq. (15)
-    omega_rad_s: np.ndarray   #: ϖ_ss
+    omega_rad_per_s: np.ndarray   #: ϖ_ss
     throttle: np.ndarray      #: σ_ss
     reachable: np.ndarray     #: σ_ss <= 1
 
@@ -127,7 +127,7 @@ def propulsor_steady_state(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust, *, check=Tru
     Returns
     -------
     SteadyState
-        ``omega_rad_s, throttle, torque_n_m, current_a, reachable`` broadcast over the inputs.
+        ``omega_rad_per_s, throttle, torque_n_m, current_a, reachable`` broadcast over the inputs.
     """
     if check:
         _require_positive(c_t=c_t, c_m=c_m, k_e=k_e, k_t=k_t, r_m=r_m, j=j, u_b=u_b)
@@ -148,7 +148,7 @@ def propulsor_linearisation(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust, *, check=Tr
     steady state of :func:`propulsor_steady_state` (``check`` as there).
     """
     ss = propulsor_steady_state(c_t, c_m, k_e, k_t, r_m, j, u_b, thrust, check=check)
-    w = ss.omega_rad_s
+    w = ss.omega_rad_per_s
     a_f = -k_t * k_e / (j * r_m) - 2.0 * c_m * w / j
     b_sigma = 2.0 * c_t * w * k_t * u_b / (j * r_m)
     a_f, b_sigma = np.broadcast_arrays(a_f, b_sigma)
@@ -193,7 +193,7 @@ class PropulsorOperatingPoint:
     """
 
     thrust_n: object
-    omega_rad_s: object
+    omega_rad_per_s: object
     rpm: object
     throttle: object
     torque_n_m: object
@@ -219,7 +219,7 @@ class PropulsorLinearisation:
 
     a_f: object            #: 1/s
     b_sigma: object        #: N/s
-    omega_rad_s: object
+    omega_rad_per_s: object
     throttle: object
     thrust_n: object
     reachable: object
@@ -284,7 +284,7 @@ class Propulsor:
         _, c_m = self.propeller.coefficients(omega, rho)
         return propulsor_f_omega(omega, sigma, c_m, *self._params())
 
-    def coefficients_at_thrust(self, thrust_n, rho, v_axial_m_s=0.0):
+    def coefficients_at_thrust(self, thrust_n, rho, v_axial_m_per_s=0.0):
         """Speed and propeller constants at rotor thrust ``thrust_n`` (N, array allowed).
 
         ``(ϖ, c_T, c_M)`` with ``ϖ = sqrt(T/c_T(ϖ))`` (eq. (11)); for table propellers the fixed
@@ -293,11 +293,11 @@ class Propulsor:
         thrust = np.asarray(thrust_n, dtype=float)
         _require_nonnegative(thrust_n=thrust)
         return speed_fixed_point(self.propeller, rho, lambda ct, cm: rotor_speed_at_thrust(thrust, ct),
-                                 thrust.shape, v_axial_m_s)
+                                 thrust.shape, v_axial_m_per_s)
 
-    def steady_state(self, thrust_n, rho, v_axial_m_s=0.0) -> PropulsorOperatingPoint:
+    def steady_state(self, thrust_n, rho, v_axial_m_per_s=0.0) -> PropulsorOperatingPoint:
         """Operating point at thrust ``thrust_n`` (N, array allowed): eqs. (11), (16)/(A2)."""
-        _, ct, cm = self.coefficients_at_thrust(thrust_n, rho, v_axial_m_s)
+        _, ct, cm = self.coefficients_at_thrust(thrust_n, rho, v_axial_m_per_s)
         ss = propulsor_steady_state(ct, cm, *self._params(), thrust_n)
         m = self.motor
         _, _, i_m, u_m, _ = motor_point(thrust_n, ct, cm, m.k_e, m.no_load_current_a, m.resistance_ohm,
@@ -305,21 +305,21 @@ class Propulsor:
         sig = esc_throttle(u_m, i_m, self._esc_r, self.battery_voltage_v)
         esc_max = np.inf if self.esc is None else self.esc.max_current_a
         return PropulsorOperatingPoint(
-            thrust_n=np.asarray(thrust_n, dtype=float), omega_rad_s=ss.omega_rad_s,
-            rpm=ss.omega_rad_s * RPM_PER_RAD_S, throttle=ss.throttle, torque_n_m=ss.torque_n_m,
+            thrust_n=np.asarray(thrust_n, dtype=float), omega_rad_per_s=ss.omega_rad_per_s,
+            rpm=ss.omega_rad_per_s * RPM_PER_RAD_S, throttle=ss.throttle, torque_n_m=ss.torque_n_m,
             current_a=ss.current_a, reachable=ss.reachable, c_t=ct, c_m=cm,
             chain_motor_current_a=i_m, chain_motor_voltage_v=u_m, chain_throttle=sig,
             chain_esc_input_current_a=esc_input_current(sig, i_m), chain_reachable=sig <= 1.0,
             over_motor_current=i_m > m.max_current_a, over_esc_current=i_m > esc_max)
 
-    def linearise(self, thrust_n, rho, v_axial_m_s=0.0) -> PropulsorLinearisation:
+    def linearise(self, thrust_n, rho, v_axial_m_per_s=0.0) -> PropulsorLinearisation:
         """a_f, b_σ of seed 002 eq. (15) at the steady state of thrust ``thrust_n``."""
-        _, ct, cm = self.coefficients_at_thrust(thrust_n, rho, v_axial_m_s)
+        _, ct, cm = self.coefficients_at_thrust(thrust_n, rho, v_axial_m_per_s)
         lin = propulsor_linearisation(ct, cm, *self._params(), thrust_n)
-        return PropulsorLinearisation(lin.a_f, lin.b_sigma, lin.omega_rad_s, lin.throttle,
+        return PropulsorLinearisation(lin.a_f, lin.b_sigma, lin.omega_rad_per_s, lin.throttle,
                                       np.asarray(thrust_n, dtype=float), lin.reachable)
 
-    def at_throttle(self, sigma, rho, v_axial_m_s=0.0):
+    def at_throttle(self, sigma, rho, v_axial_m_per_s=0.0):
         """Steady speed and propeller constants of (A1) at throttle ``sigma``: ``(ϖ, c_T, c_M)``.
 
         :func:`propulsor_speed_at_throttle`; table propellers by :func:`~.powertrain.speed_fixed_point`.
@@ -328,15 +328,15 @@ class Propulsor:
         k_e, k_t, r, _, u_b = self._params()
         return speed_fixed_point(
             self.propeller, rho, lambda ct, cm: propulsor_speed_at_throttle(sigma, cm, k_e, k_t, r, u_b),
-            sigma.shape, v_axial_m_s)
+            sigma.shape, v_axial_m_per_s)
 
-    def speed_at_throttle(self, sigma, rho, v_axial_m_s=0.0):
+    def speed_at_throttle(self, sigma, rho, v_axial_m_per_s=0.0):
         """Steady speed of (A1) at throttle ``sigma`` (rad/s); tables by fixed point on c_M(ϖ)."""
-        return self.at_throttle(sigma, rho, v_axial_m_s)[0]
+        return self.at_throttle(sigma, rho, v_axial_m_per_s)[0]
 
-    def thrust_at_throttle(self, sigma, rho, v_axial_m_s=0.0):
+    def thrust_at_throttle(self, sigma, rho, v_axial_m_per_s=0.0):
         """Steady thrust of (A1) at throttle ``sigma`` (N); σ = 1 gives the maximum thrust."""
-        w, ct, _ = self.at_throttle(sigma, rho, v_axial_m_s)
+        w, ct, _ = self.at_throttle(sigma, rho, v_axial_m_per_s)
         return rotor_thrust(w, ct)
 
     def to_dict(self) -> dict:
