@@ -35,6 +35,7 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
+import re  # noqa: E402
 import statistics  # noqa: E402
 import subprocess  # noqa: E402
 import time  # noqa: E402
@@ -88,10 +89,17 @@ def run_batch(d: dict, rho: float, evaluate_fn=evaluate_designs):
                        d["u_b"], d["r_b"], d["i_other"], 0.8 * d["q"], throttle_limit=0.8)
 
 
+def _today_key(key: str) -> str:
+    """A baseline result name in today's unit spelling (``_rad_s`` -> ``_rad_per_s``, ``_mps`` -> ``_m_per_s``)."""
+    return re.sub(r"_rad_s$", "_rad_per_s", re.sub(r"_mps$", "_m_per_s", re.sub(r"_kg_m3$", "_kg_per_m3", key)))
+
+
 def _max_rel_diff(a, b) -> float:
+    """Largest relative difference between the baseline's results ``a`` and today's ``b``."""
     out = 0.0
+    today = b.to_dict()
     for k, x in a.to_dict().items():
-        for u, v in zip(x, b.to_dict()[k]):
+        for u, v in zip(x, today[_today_key(k)]):
             if isinstance(u, bool) or u is None or v is None:
                 if u != v:
                     return float("inf")
