@@ -11,6 +11,11 @@ designs instead.
 
     python benchmarks/study_speed.py [--workers 2] [--store PATH] [--json-out PATH]
 
+Before the study it times the screening of every design of the study (all 312 x 312 pairs at the 5 masses)
+with today's code and with the baseline (``--baseline REV``, default c931ade: before the power-train physics
+got one home in ``model/``), alternately in separate processes of this run, and prints both medians and
+their ratio; ``--screening-only`` stops there.
+
 Timings on a shared machine are indicative only.
 """
 
@@ -19,6 +24,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -30,6 +37,55 @@ ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "examples" / "coaxial_hexacopter_study.toml"
 
 
+#: the screening of the whole study, run in a child process against one source tree (argv: study path,
+#: repeats); it prints one JSON line with the per-call times and the feasible count
+_SCREEN_CHILD = r"""
+import itertools, json, sys, time
+import numpy as np
+from nrotor.design.study import load_study
+from nrotor.design.evaluate_design import GroupTable, screen
+study = load_study(sys.argv[1])
+g = GroupTable.for_study(study)
+combos = np.array(list(itertools.product(range(len(g.ids)), repeat=2)), dtype=np.int64)
+screen(study, g, combos, study.masses_kg[0])          # warm-up (numba compile / cache load)
+times, feasible = [], 0
+for _ in range(int(sys.argv[2])):
+    t = time.perf_counter()
+    feasible = sum(int(screen(study, g, combos, m).feasible.sum()) for m in study.masses_kg)
+    times.append(time.perf_counter() - t)
+print(json.dumps({"times": times, "feasible": feasible}))
+"""
+
+
+def _baseline_tree(rev: str) -> Path:
+    """``src/`` of revision ``rev`` unpacked into a temporary folder (``git archive``)."""
+    out = Path(tempfile.mkdtemp(prefix="nrotor-baseline-"))
+    tar = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "src"], capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(out)], input=tar, check=True)
+    return out / "src"
+
+
+def screening_comparison(rev: str, repeats: int = 5, rounds: int = 2) -> dict:
+    """Median screening time of the whole study, today vs ``rev`` (alternating child processes)."""
+    base = _baseline_tree(rev)
+    env1 = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    env0 = dict(os.environ, PYTHONPATH=str(base))
+    res = {"today": [], "baseline": []}
+    feas = {}
+    for _ in range(rounds):
+        for name, env in (("baseline", env0), ("today", env1)):
+            r = subprocess.run([sys.executable, "-c", _SCREEN_CHILD, str(STUDY), str(repeats)], env=env,
+                               capture_output=True, text=True, cwd=tempfile.gettempdir())
+            if r.returncode != 0:
+                raise SystemExit(f"screening run ({name}) failed:\n{r.stderr[-2000:]}")
+            d = json.loads(r.stdout.strip().splitlines()[-1])
+            res[name] += d["times"]
+            feas[name] = d["feasible"]
+    return {"today_s": statistics.median(res["today"]), "baseline_s": statistics.median(res["baseline"]),
+            "today_min_s": min(res["today"]), "baseline_min_s": min(res["baseline"]),
+            "feasible_today": feas["today"], "feasible_baseline": feas["baseline"], "rev": rev}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=2)
@@ -37,7 +93,19 @@ def main(argv=None) -> int:
     ap.add_argument("--json-out", default=None, help="write the full StudyResult as JSON here")
     ap.add_argument("--no-prune-sample", type=int, default=0,
                     help="time N random feasible designs with pruning off (default: project only)")
+    ap.add_argument("--baseline", default="c931ade", help="revision the screening is compared with")
+    ap.add_argument("--screening-only", action="store_true", help="only the screening before/after comparison")
     args = ap.parse_args(argv)
+    c = screening_comparison(args.baseline)
+    print(f"screening of every design (312 x 312 pairs x 5 masses), median of 10 calls per side:")
+    print(f"  today                 {c['today_s']:.3f} s  (min {c['today_min_s']:.3f} s), "
+          f"{c['feasible_today']} feasible")
+    print(f"  baseline {c['rev']:<12} {c['baseline_s']:.3f} s  (min {c['baseline_min_s']:.3f} s), "
+          f"{c['feasible_baseline']} feasible")
+    print(f"  today / baseline speed: {c['baseline_s'] / c['today_s']:.3f}  (>= 1: not slower)"
+          + ("" if c["feasible_today"] == c["feasible_baseline"] else "  FEASIBLE COUNTS DIFFER"))
+    if args.screening_only:
+        return 0
     from nrotor.design.optimize import run_study
     from nrotor.design.study import load_study
     study = load_study(STUDY)
