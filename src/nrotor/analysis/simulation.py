@@ -142,6 +142,7 @@ def _run(model, x0, n_ticks, substeps, dt, P, D, u_min, u_max, gain, offset, u_t
     meas = np.zeros(5)
     U = np.zeros(4)
     U[0] = u_t
+    omega_cmd = np.empty(n)        # rotor commands of the tick (speeds, or throttles for parts), reused
     h = dt / substeps
     # start the filters at the initial condition
     if model == 0:
@@ -181,7 +182,6 @@ def _run(model, x0, n_ticks, substeps, dt, P, D, u_min, u_max, gain, offset, u_t
         U[2] = out[1]
         U[3] = out[2]
         u = distribute_core(U, D, u_min, u_max)
-        omega_cmd = np.empty(n)
         if P[13] == 1:
             # parts-based rotors: thrust commands -> throttles by the inverse static thrust curve
             for i in range(n):

@@ -297,7 +297,9 @@ class PropulsorRotor:
         rest = (motor.k_e, motor.no_load_current_a, motor.resistance_ohm, r_e, battery.voltage_v,
                 battery.resistance_ohm, other_current_a)
         speed = lambda ct, cm: uniform_throttle_point(*args, ct, cm, *rest)["omega"]  # noqa: E731
-        _, ct, cm = speed_fixed_point(propeller, rho, speed, s.shape)
+        # 1e-10 in speed: far below what the inverse map resolves (its interpolation moves the throttle by
+        # up to 1e-4), and half the iterations of the default 1e-14
+        _, ct, cm = speed_fixed_point(propeller, rho, speed, s.shape, rtol=1e-10)
         p = uniform_throttle_point(*args, ct, cm, *rest)
         thrust = np.asarray(p["thrust"], dtype=float)
         if not thrust[-1] > hover_thrust_n:
