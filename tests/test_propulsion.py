@@ -151,3 +151,20 @@ def test_parts_that_cannot_hover_are_refused(tmp_path):
     f.write_text(text)
     with pytest.raises(InputError, match="cannot hover"):
         PropulsorRotor.from_vehicle(load_vehicle(f))
+
+
+def test_grid_model_hover_agrees_with_the_exact_table():
+    # the simulation's propeller is the measured table sampled on a 512-point speed grid; its hover speed
+    # (solved on that grid, so the simulated hover is an exact equilibrium) and the exact-table hover of
+    # the performance path (Propulsor.steady_state) differ only by the resampling: < 1e-4 relative
+    from nrotor.model.components.propulsor import Propulsor
+    v = load_vehicle(EX / "mikrokopter_quad_parts.toml")
+    r = PropulsorRotor.from_vehicle(v)
+    exact = Propulsor(r.propeller, r.motor, r.esc, battery_voltage_v=r.battery.voltage_v).steady_state(
+        r.hover_thrust_n, r.air_density_kg_per_m3)
+    assert r.hover_omega_rad_per_s == pytest.approx(float(exact.omega_rad_per_s), rel=1e-4)
+    # and the grid hover is at rest in the integrated model to rounding (the inverse-curve interpolation
+    # sets the throttle to 1e-6)
+    n = v.n_rotors
+    _, _, dw, _ = propulsor_rates(np.full(n, r.hover_omega_rad_per_s), np.full(n, r.hover_throttle), r.arrays())
+    assert np.max(np.abs(dw)) * r.time_constant_s < 1e-5 * r.hover_omega_rad_per_s

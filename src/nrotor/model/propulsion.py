@@ -14,8 +14,10 @@ this model; no seed-000 ``thrust_coefficient`` / ``pwm_gain`` is needed.  Per ro
   in ``U_e`` and solved in closed form at every instant:
   ``U_e = (U_b − R_b I_other + (R_b/R_s) Σ σ_i K_e ϖ_i) / (1 + (R_b/R_s) Σ σ_i²)``;
 * propeller (seed 002 eqs. (7)-(8) or a measured table): ``T_i = c_T(ϖ_i) ϖ_i²``,
-  ``M_i = c_M(ϖ_i) ϖ_i²``; coefficients that depend on rpm (measured tables) are sampled once on a speed
-  grid from the propeller object itself and interpolated linearly;
+  ``M_i = c_M(ϖ_i) ϖ_i²``; coefficients that depend on rpm (measured tables) are sampled once on a uniform
+  speed grid (to 1.25 U_b/K_e) from the propeller object itself and interpolated linearly; the hover point
+  and the thrust curve are solved on that grid model, so a simulated hover is an exact equilibrium of the
+  integrated model (it differs from the exact-table hover of the performance path by < 1e-4, tested);
 * rotor: ``J dϖ_i/dt = K_t (i_i − I_0) − M_i`` (seed 002 eq. (9)); ``J`` = motor rotor + propeller.
 
 With ``R_e = R_b = I_0 = 0`` this is seed 002 (A1) exactly, ``dϖ/dt = (K_t/R_m (σ U_b − K_e ϖ) − c_M ϖ²)/J``
@@ -206,6 +208,21 @@ def throttle_from_table(thrust_n, table):
 
 
 # ----------------------------------------------------------------------------- the rotor model
+class _GridPropeller:
+    """c_T(ϖ), c_M(ϖ) sampled on a uniform speed grid (the simulation's propeller), for the power train's
+    fixed point (:func:`nrotor.model.components.powertrain.speed_fixed_point`); linear in ϖ between nodes,
+    held beyond the last, at the density it was sampled at."""
+
+    def __init__(self, grid, ctg, cmg, speed_dependent):
+        self.grid, self.ctg, self.cmg = grid, ctg, cmg
+        self.speed_dependent = bool(speed_dependent)
+        self.fixed_point_start_rad_per_s = 0.5 * float(grid[-1]) / 1.25
+
+    def coefficients(self, omega_rad_per_s, rho=None, v_axial_m_per_s=0.0):
+        w = np.asarray(omega_rad_per_s, dtype=float)
+        return np.interp(w, self.grid, self.ctg), np.interp(w, self.grid, self.cmg)
+
+
 @dataclass(frozen=True)
 class PropulsorRotor:
     """Parts-based rotor model of a vehicle (see the module docstring); the same interface as
@@ -282,24 +299,28 @@ class PropulsorRotor:
     def build(cls, propeller, motor, esc, battery, atmosphere, n_rotors: int, weight_n: float,
               hover_thrust_n: float, other_current_a: float = 0.0, *, source=None) -> "PropulsorRotor":
         """From component objects; ``hover_thrust_n`` is the thrust per rotor at hover."""
-        from .components.powertrain import speed_fixed_point, uniform_throttle_point
-        from .components.propulsor import Propulsor
+        from .components.powertrain import rotor_speed_at_thrust, speed_fixed_point, uniform_throttle_point
 
         rho = float(atmosphere.density_kg_per_m3)
-        pr = Propulsor(propeller, motor, esc, battery_voltage_v=battery.voltage_v)
-        hover = pr.steady_state(hover_thrust_n, rho)
-        w_h = float(hover.omega_rad_per_s)
         r_e = 0.0 if esc is None else float(esc.resistance_ohm)
+        # c_T, c_M sampled once on a uniform speed grid up to beyond the no-load speed U_b/K_e (no steady
+        # speed exceeds it): the model the simulation integrates.  Its hover point and thrust curve are
+        # solved on the same grid model, so the simulated hover is an exact equilibrium of what is
+        # integrated (the grid differs from the table by < 1e-5 where a table point falls between nodes).
+        grid = np.linspace(0.0, 1.25 * float(battery.voltage_v) / float(motor.k_e), OMEGA_GRID_POINTS)
+        ctg, cmg = propeller.coefficients(np.maximum(grid, grid[1] * 1e-3), rho)
+        ctg = np.ascontiguousarray(np.broadcast_to(ctg, grid.shape), float)
+        cmg = np.ascontiguousarray(np.broadcast_to(cmg, grid.shape), float)
+        gp = _GridPropeller(grid, ctg, cmg, not np.all(ctg == ctg[0]) or not np.all(cmg == cmg[0]))
+        w_h = float(speed_fixed_point(gp, rho, lambda ct, cm: rotor_speed_at_thrust(hover_thrust_n, ct))[0])
         # static thrust curve: every rotor at throttle s (battery sag included), the performance chain
-        # (uniform_throttle_point); rpm-dependent coefficients by the one fixed point of the power train
+        # (uniform_throttle_point), by the one fixed point of the power train
         s = np.linspace(0.0, 1.0, THROTTLE_GRID_POINTS)
         args = (s, n_rotors)
         rest = (motor.k_e, motor.no_load_current_a, motor.resistance_ohm, r_e, battery.voltage_v,
                 battery.resistance_ohm, other_current_a)
         speed = lambda ct, cm: uniform_throttle_point(*args, ct, cm, *rest)["omega"]  # noqa: E731
-        # 1e-10 in speed: far below what the inverse map resolves (its interpolation moves the throttle by
-        # up to 1e-4), and half the iterations of the default 1e-14
-        _, ct, cm = speed_fixed_point(propeller, rho, speed, s.shape, rtol=1e-10)
+        _, ct, cm = speed_fixed_point(gp, rho, speed, s.shape)
         p = uniform_throttle_point(*args, ct, cm, *rest)
         thrust = np.asarray(p["thrust"], dtype=float)
         if not thrust[-1] > hover_thrust_n:
@@ -313,13 +334,9 @@ class PropulsorRotor:
         keep[:first] = False
         sig_curve, thr_curve = s[keep], thrust[keep]
         sigma_h = float(np.interp(hover_thrust_n, thr_curve, sig_curve))
-        w_max = float(np.max(p["omega"]))
-        grid = np.linspace(0.0, 1.25 * max(w_max, w_h), OMEGA_GRID_POINTS)
-        ctg, cmg = propeller.coefficients(np.maximum(grid, grid[1] * 1e-3), rho)
         return cls(propeller, motor, esc, battery, atmosphere, int(n_rotors), float(weight_n),
                    float(other_current_a), float(G0), float(hover_thrust_n), w_h, sigma_h,
-                   np.ascontiguousarray(grid), np.ascontiguousarray(np.broadcast_to(ctg, grid.shape), float),
-                   np.ascontiguousarray(np.broadcast_to(cmg, grid.shape), float),
+                   np.ascontiguousarray(grid), ctg, cmg,
                    np.ascontiguousarray(sig_curve), np.ascontiguousarray(thr_curve))
 
     # -------------------------------------------------------------- physical constants

@@ -342,11 +342,17 @@ def uniform_throttle_point(sigma, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_
 # ----------------------------------------------------------------------------- speed-dependent propellers
 def _start_omega(propeller) -> float:
     """Fixed-point start: the middle of a table's rpm range (so a table with ``extrapolation =
-    "error"`` is queried where it has data), rad/s; 0 for speed-independent propellers."""
+    "error"`` is queried where it has data), rad/s; 0 for speed-independent propellers.  Any other
+    speed-dependent propeller names its start (``fixed_point_start_rad_per_s``)."""
     if isinstance(propeller, TablePropeller):
         lo, hi = propeller.table.rpm_range
         return 0.5 * (lo + hi) / RPM_PER_RAD_S
-    return 0.0
+    return float(getattr(propeller, "fixed_point_start_rad_per_s", 0.0))
+
+
+def _speed_dependent(propeller) -> bool:
+    """True for propellers whose coefficients depend on the speed (tables; ``speed_dependent = True``)."""
+    return isinstance(propeller, TablePropeller) or bool(getattr(propeller, "speed_dependent", False))
 
 
 def speed_fixed_point(propeller, rho, speed, shape=(), v_axial_m_per_s=0.0, rtol=FIXED_POINT_RTOL,
@@ -389,7 +395,7 @@ def speed_fixed_point(propeller, rho, speed, shape=(), v_axial_m_per_s=0.0, rtol
     """
     ct, cm = propeller.coefficients(np.full(shape, _start_omega(propeller)), rho, v_axial_m_per_s)
     w = speed(ct, cm)
-    if not isinstance(propeller, TablePropeller):
+    if not _speed_dependent(propeller):
         return w, ct, cm
     for _ in range(max_iter):
         ct, cm = propeller.coefficients(w, rho, v_axial_m_per_s)
