@@ -197,7 +197,7 @@ def general_distributor(B_f: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
     M_y, M_z); ``D @ [lift_N, M_x, M_y, M_z]`` gives the least-norm per-rotor thrusts
     (N) producing that wrench.  On a symmetric star ``B_f B_f^T`` is diagonal, so the
     columns of ``D`` are the rows of ``B_f`` scaled: ``1``, ``-l sin(phi_i)``,
-    ``l cos(phi_i)``, ``w_i k_mu`` -- the columns of eq. (14) up to a positive factor
+    ``l cos(phi_i)``, ``w_i k_mu`` -- the columns of seed 000 eq. (14) up to a positive factor
     per column (``1/n``, ``2/(n l)``, ``2/(n l)``, ``1/(n k_mu)``).
 
     Raises
