@@ -153,7 +153,8 @@ def test_hover_is_plausible(case):
     assert 0.3 <= ev.hover.throttle <= 0.7
     # Endurance of MikroKopter-class multicopters on these packs: 10-20 min.
     assert 10.0 <= ev.hover.endurance_min <= 20.0
-    assert ev.warnings == []
+    # no overload; the only warning: the static-thrust max speed is beyond the propeller's pitch speed
+    assert [w for w in ev.warnings if not (w.startswith("max speed") and "not reachable" in w)] == []
 
 
 def test_quad_hover_speed_agrees_with_the_seed_constants():
@@ -197,7 +198,7 @@ def test_cli_evaluate_with_doc(f, capsys):
     # `nrotor evaluate FILE --doc-tr 0.1 --json` works on every file, with no warning and a positive DOC
     assert main(["evaluate", str(EXAMPLES / f), "--doc-tr", "0.1", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["warnings"] == []
+    assert [w for w in d["warnings"] if not (w.startswith("max speed") and "not reachable" in w)] == []
     doc = d["doc"]
     assert doc["t_r_s"] == 0.1 and math.isfinite(doc["value"]) and doc["value"] > 0.0
     # certified bounds bracket the value (continuous-time DOC, docs/controllability_continuous.md)

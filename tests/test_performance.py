@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from nrotor import InputError
+from nrotor import InputError, load_vehicle
 from nrotor.analysis.performance import evaluate
 from nrotor.analysis.performance_vec import evaluate_designs
 from nrotor.model.components.battery import battery_point
@@ -83,7 +83,7 @@ def test_reference_quad_hover_matches_the_hand_computation():
     assert h.battery_current_a == pytest.approx(HAND["i_b"], rel=HAND_RTOL)
     assert h.battery_voltage_v == pytest.approx(HAND["u_e"], rel=HAND_RTOL)
     assert h.endurance_min == pytest.approx(HAND["endurance_min"], rel=HAND_RTOL)
-    assert ev.warnings == []
+    assert [w for w in ev.warnings if not (w.startswith("max speed") and "not reachable" in w)] == []
 
 
 def test_reference_quad_without_battery_sag_matches_the_hand_computation():
@@ -305,7 +305,7 @@ def test_to_dict_and_table():
         assert isinstance(d["hover"][k], float)
     for k in ("max_payload_kg", "max_tilt_deg", "max_speed_m_per_s", "max_range_m"):
         assert isinstance(d[k], float)
-    assert d["warnings"] == []
+    assert [w for w in d["warnings"] if not (w.startswith("max speed") and "not reachable" in w)] == []
     s = str(ev)
     assert "HOVER" in s and "endurance" in s and "15.53 min" in s
 
@@ -364,3 +364,20 @@ def test_constant_propeller_and_ideal_esc():
     assert ev.hover.battery_current_a == pytest.approx(15.3421, rel=HAND_RTOL)
     assert ev.hover.throttle == pytest.approx(0.548806, rel=HAND_RTOL)
     assert not any("ESC" in w for w in ev.warnings)
+
+
+def test_unreachable_static_thrust_speed_is_reported(tmp_path):
+    # MikroKopter from parts, by hand: full throttle 6360 rpm on a 4.7 in pitch propeller gives a pitch
+    # speed 6360/60 * 4.7 * 0.0254 = 12.65 m/s; max tilt 67.5 deg and C_D S = 0.02 m^2 give
+    # V = sqrt(2 W tan(67.5) / (rho C_D S)) = 40.7 m/s, i.e. 37.6 m/s through the discs: far beyond the
+    # pitch speed, where the propeller gives little thrust -> reported.  With C_D S = 0.5 m^2 the speed is
+    # 8.1 m/s (7.5 m/s through the discs) -> no warning.
+    ex = Path(__file__).resolve().parents[1] / "examples" / "mikrokopter_quad_parts.toml"
+    ev = evaluate(load_vehicle(ex))
+    w = [x for x in ev.warnings if "not reachable" in x]
+    assert len(w) == 1 and "(12.7 m/s)" in w[0] and "(37.6 m/s)" in w[0]
+    slow = tmp_path / "slow.toml"
+    slow.write_text(ex.read_text().replace("drag_area_m2 = 0.02 ", "drag_area_m2 = 0.5 "))
+    ev2 = evaluate(load_vehicle(slow))
+    assert ev2.forward_flight.max_speed_m_per_s == pytest.approx(8.1, abs=0.1)
+    assert not any("not reachable" in x for x in ev2.warnings)

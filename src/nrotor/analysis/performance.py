@@ -55,8 +55,10 @@ Examples
 >>> import nrotor
 >>> ref = Path(nrotor.__file__).parents[2] / "examples" / "reference_quad.toml"
 >>> ev = evaluate(load_vehicle(ref))
->>> round(ev.hover.throttle, 3), round(ev.hover.endurance_min, 1), ev.warnings
-(0.553, 15.5, [])
+>>> round(ev.hover.throttle, 3), round(ev.hover.endurance_min, 1)
+(0.553, 15.5)
+>>> [w[:37] for w in ev.warnings]         # static-thrust forward flight overstates the top speed
+['max speed 36.3 m/s is not reachable: ']
 """
 
 from __future__ import annotations
@@ -494,6 +496,10 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
                             f"{bat.max_current_a:g} A ({bat.max_discharge_c:g} C)")
     if full.tip_mach > TIP_MACH_LIMIT:
         warnings.append(f"propeller tip speed at full throttle is Mach {full.tip_mach:.3f} > {TIP_MACH_LIMIT}")
+    if ff is not None:
+        w = _static_thrust_forward_flight_warning(pt.propeller, ff, full)
+        if w:
+            warnings.append(w)
     # control authority: ACAI of the hover requirement with the full-throttle thrust box (Du et al.
     # 2015), and optionally the DOC of the seed 002 linear model
     from ..controllability import acai
@@ -517,6 +523,25 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         max_tilt_deg=max_tilt, max_speed_m_per_s=None if ff is None else ff.max_speed_m_per_s,
         max_range_m=None if ff is None else ff.max_range_m, acai_n=acai_n, doc=doc_out,
         warnings=warnings, notes=notes)
+
+
+def _static_thrust_forward_flight_warning(propeller, ff: ForwardFlight, full: ThrottlePoint) -> str | None:
+    """Warning when the forward-flight figures leave the range of the static-thrust model.
+
+    Forward flight uses the propeller's static coefficients.  At tilt θ and speed V the flow through the
+    discs is ``V sin θ``; once that reaches the propeller's pitch speed at full throttle (rpm × pitch) a
+    real propeller gives little or no thrust, so the printed max speed and range are not reachable.
+    """
+    pitch = getattr(propeller, "pitch_m", None)
+    if not pitch or not pitch > 0:
+        return None
+    v_pitch = full.speed_rpm / 60.0 * float(pitch)
+    v_axial = ff.max_speed_m_per_s * math.sin(math.radians(float(ff.tilt_deg[-1])))
+    if v_axial < v_pitch:
+        return None
+    return (f"max speed {ff.max_speed_m_per_s:.1f} m/s is not reachable: the flow through the tilted discs "
+            f"({v_axial:.1f} m/s) exceeds the propeller's pitch speed at full throttle ({v_pitch:.1f} m/s), "
+            "where a real propeller gives little thrust; speed and range use static thrust (upper bounds)")
 
 
 def _forward_flight(pt: PowerTrain, f, W, cds, theta_max, battery_sag, points) -> ForwardFlight:
