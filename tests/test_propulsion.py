@@ -23,11 +23,13 @@ def quad():
 
 
 def _with(R, **kw):
-    names = ("k_e", "k_t", "r_s", "i0", "j", "u_b", "r_b", "i_other")
+    from nrotor.model import propulsion as pr
+    index = {"k_e": pr.R_K_E, "k_t": pr.R_K_T, "r_s": pr.R_R_S, "i0": pr.R_I0, "j": pr.R_J, "u_b": pr.R_U_B,
+             "r_b": pr.R_R_B, "i_other": pr.R_I_OTHER}
     R = R.copy()
     for k, v in kw.items():
-        R[names.index(k)] = v
-    R[10], R[11] = 1.0 / R[2], 1.0 / R[4]       # the stored reciprocals of R_s and J
+        R[index[k]] = v
+    R[pr.R_INV_R_S], R[pr.R_INV_J] = 1.0 / R[pr.R_R_S], 1.0 / R[pr.R_J]     # the stored reciprocals
     return R
 
 

@@ -327,7 +327,7 @@ def rotor_outputs(omega, cmd, P):
     eqs. (1), (2), (15)); mode 1: the parts-based propulsor on throttles ``cmd``
     (:func:`nrotor.model.propulsion.propulsor_rates`, seed 002 eqs. (7)-(9)).
     """
-    eff, c_t, c_q, tau, mode = P[7], P[8], P[9], P[10], P[13]
+    mode = P[13]
     n = omega.shape[0]
     T = np.empty(n)
     Q = np.empty(n)
@@ -353,13 +353,12 @@ def _rotor(om, cmd, u_e, i, P):
 @njit(cache=True)
 def rhs_full(x, omega_cmd, P):
     """Time derivative of the full-model state ``x_full`` (13 + n) for rotor speed commands (n,), rad/s."""
-    mass, g, J, Jinv, positions, axes, spins, eff, c_t, c_q, tau, J_r = (P[0], P[1], P[2], P[3], P[4], P[5],
-                                                                       P[6], P[7], P[8], P[9], P[10], P[11])
+    mass, g, J, Jinv, positions, axes, spins, J_r = P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[11]
     n = axes.shape[0]
     dx = np.empty(x.shape[0])
     q0, q1, q2, q3 = x[6], x[7], x[8], x[9]
     w0, w1, w2 = x[10], x[11], x[12]
-    # rotor forces and moments (body_wrench, inlined), rotor lag eq. (15), rotor angular momentum h_r
+    # rotor forces and moments (body_wrench, inlined), rotor dynamics (_rotor), rotor angular momentum h_r
     F0 = F1 = F2 = 0.0
     M0 = M1 = M2 = 0.0
     h0 = h1 = h2 = 0.0
@@ -437,8 +436,7 @@ def step_full(x, omega_cmd, dt, P):
 @njit(cache=True)
 def rhs_seed(x, omega_cmd, P):
     """Time derivative of the seed-form state ``x_seed`` (12 + n): seed 000 eqs. (15)-(22)."""
-    mass, g, J, positions, spins, eff, c_t, c_q, tau, J_r = (P[0], P[1], P[2], P[4], P[6], P[7], P[8],
-                                                            P[9], P[10], P[11])
+    mass, g, J, positions, spins, J_r = P[0], P[1], P[2], P[4], P[6], P[11]
     n = positions.shape[0]
     Ix, Iy, Iz = J[0, 0], J[1, 1], J[2, 2]
     dx = np.empty(x.shape[0])

@@ -53,7 +53,6 @@ True
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -62,8 +61,9 @@ from numba import njit
 from ..io.errors import InputError
 from ..io.units import G0
 
-__all__ = ["PropulsorRotor", "propulsor_rates", "propulsor_rotor", "propulsor_supply_voltage", "esc_input_voltage", "thrust_curve_throttle",
-           "NO_PROPULSION", "inverse_thrust_table", "throttle_from_table", "OMEGA_GRID_POINTS", "THROTTLE_GRID_POINTS"]
+__all__ = ["PropulsorRotor", "rotor_model_for", "propulsor_rates", "propulsor_rotor", "propulsor_supply_voltage",
+           "esc_input_voltage", "thrust_curve_throttle", "inverse_thrust_table", "throttle_from_table",
+           "NO_PROPULSION", "OMEGA_GRID_POINTS", "THROTTLE_GRID_POINTS"]
 
 #: speed-grid points for rpm-dependent propeller coefficients (linear interpolation between them)
 OMEGA_GRID_POINTS = 512
@@ -99,7 +99,7 @@ N_SCALARS = 12
 @njit(cache=True)
 def propulsor_supply_voltage(omega, sigma, R):
     """:func:`esc_input_voltage` with the parameters of ``R`` (:meth:`PropulsorRotor.arrays`), V."""
-    return esc_input_voltage(omega, sigma, R[0], R[2], R[5], R[6], R[7])
+    return esc_input_voltage(omega, sigma, R[R_K_E], R[R_R_S], R[R_U_B], R[R_R_B], R[R_I_OTHER])
 
 
 @njit(cache=True)
@@ -111,20 +111,22 @@ def propulsor_rotor(w, sigma, u_e, R):
     ``J dϖ/dt = K_t (i − I_0) − M`` (no-load current only while turning).  Scalars only, no allocation:
     the simulation's plant calls it inside its right-hand side.
     """
-    k_e, k_t, i0, inv_h, inv_r_s, inv_j = R[0], R[1], R[3], R[8], R[10], R[11]
-    g = int(R[9])
+    k_e, k_t, i0, inv_h, inv_r_s, inv_j = R[R_K_E], R[R_K_T], R[R_I0], R[R_INV_H], R[R_INV_R_S], R[R_INV_J]
+    g = int(R[R_G])
+    ct0 = N_SCALARS           # c_T grid starts here, c_M grid at ct0 + g
+    cm0 = N_SCALARS + g
     # the grid is uniform from 0 (:meth:`PropulsorRotor.build`): O(1) linear interpolation, held at the end
     last = g - 1
     aw = abs(w)
     x = aw * inv_h
     k = int(x)
     if k >= last:
-        ct = R[12 + last]
-        cm = R[12 + g + last]
+        ct = R[ct0 + last]
+        cm = R[cm0 + last]
     else:
         f = x - k
-        ct = R[12 + k] + f * (R[13 + k] - R[12 + k])
-        cm = R[12 + g + k] + f * (R[13 + g + k] - R[12 + g + k])
+        ct = R[ct0 + k] + f * (R[ct0 + k + 1] - R[ct0 + k])
+        cm = R[cm0 + k] + f * (R[cm0 + k + 1] - R[cm0 + k])
     w2 = w * aw
     T = ct * w2
     M = cm * w2
@@ -169,8 +171,9 @@ def propulsor_rates(omega, sigma, R):
     return T, M, dw, cur
 
 
-#: the propulsion tuple of a plant without parts-based rotors (seed-000 form); never evaluated
-NO_PROPULSION = np.array([1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 2.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+#: the propulsion vector of a plant without parts-based rotors (seed-000 form): a valid layout (unit
+#: constants, a two-point zero grid) that is never evaluated
+NO_PROPULSION = np.concatenate(([1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 2.0, 1.0, 1.0], np.zeros(4)))
 
 
 def thrust_curve_throttle(thrust_n, curve_thrust_n, curve_throttle):
@@ -413,10 +416,13 @@ class PropulsorRotor:
         """The packed parameter vector ``R`` of :func:`propulsor_rates` (one array: cheap to pass)."""
         m = self.motor
         g = self.omega_grid
-        head = [float(m.k_e), float(m.k_t), self.series_resistance_ohm, float(m.no_load_current_a),
-                self.inertia_kg_m2, float(self.battery.voltage_v), float(self.battery.resistance_ohm),
-                float(self.other_current_a), 1.0 / float(g[1] - g[0]), float(g.shape[0]),
-                1.0 / self.series_resistance_ohm, 1.0 / self.inertia_kg_m2]
+        head = np.empty(N_SCALARS)
+        head[R_K_E], head[R_K_T], head[R_I0] = m.k_e, m.k_t, m.no_load_current_a
+        head[R_R_S], head[R_INV_R_S] = self.series_resistance_ohm, 1.0 / self.series_resistance_ohm
+        head[R_J], head[R_INV_J] = self.inertia_kg_m2, 1.0 / self.inertia_kg_m2
+        head[R_U_B], head[R_R_B] = self.battery.voltage_v, self.battery.resistance_ohm
+        head[R_I_OTHER] = self.other_current_a
+        head[R_INV_H], head[R_G] = 1.0 / float(g[1] - g[0]), g.shape[0]
         return np.ascontiguousarray(np.concatenate((head, self.ct_grid, self.cm_grid)))
 
     def to_dict(self) -> dict:
@@ -442,5 +448,3 @@ def rotor_model_for(vehicle):
                      "thrust_coefficient, torque_coefficient, pwm_gain) or the parts [propeller], [motor] and "
                      "[battery]", file=vehicle.source, field="rotor")
 
-
-__all__ += ["rotor_model_for"]
