@@ -74,7 +74,7 @@ from scipy.optimize import minimize_scalar
 from ..io.errors import InputError
 from ..io.units import G0
 from ..model.allocation import effectiveness_matrix
-from ..model.components import Propulsor, components_from_vehicle
+from ..model.components import Propulsor, power_train_from_vehicle
 from ..model.components.atmosphere import isa_temperature_k
 from ..model.components.battery import endurance_s
 from ..model.components.powertrain import (rotor_speed_at_thrust, rotors_point, speed_fixed_point,
@@ -148,21 +148,8 @@ class PowerTrain:
 
     @classmethod
     def from_vehicle(cls, vehicle: Vehicle, other_current_a: float | None = None) -> "PowerTrain":
-        for key in ("propeller", "motor", "battery"):
-            if not vehicle.has_section(key):
-                extra = (": a [rotor] table (seed-000 constants) describes aerodynamics only, add the parts "
-                         "(examples/mikrokopter_quad_parts.toml is the seed-000 quad described that way)"
-                         if vehicle.has_section("rotor") else "")
-                raise InputError("required table is missing (performance evaluation needs [propeller], [motor] "
-                                 "and [battery]" + extra + ")", file=vehicle.source, field=key)
-        c = components_from_vehicle(vehicle)
-        if other_current_a is None:
-            other_current_a = vehicle.section("performance").quantity("other_current", "current", 0.0,
-                                                                      nonnegative=True)
-        elif not (math.isfinite(other_current_a) and other_current_a >= 0):
-            raise InputError("must be >= 0", field="other_current_a", value=other_current_a)
-        return cls(c["propeller"], c["motor"], c["esc"], c["battery"], c["atmosphere"],
-                   float(other_current_a))
+        c = power_train_from_vehicle(vehicle, "performance evaluation", other_current_a)
+        return cls(c["propeller"], c["motor"], c["esc"], c["battery"], c["atmosphere"], c["other_current_a"])
 
     @cached_property
     def propulsor(self) -> Propulsor:

@@ -279,24 +279,16 @@ class PropulsorRotor:
             A missing table (named, with what would supply it), or a vehicle that cannot hover on
             these parts (hover thrust above the full-throttle thrust).
         """
-        from .components import components_from_vehicle
+        from .components import power_train_from_vehicle
 
-        missing = [k for k in ("propeller", "motor", "battery") if not vehicle.has_section(k)]
-        if missing:
-            raise InputError("required table is missing: a parts-based rotor needs [propeller], [motor] "
-                             "and [battery] (or describe the rotor by seed-000 constants in a [rotor] table)",
-                             file=vehicle.source, field=missing[0])
-        c = components_from_vehicle(vehicle)
-        if other_current_a is None:
-            other_current_a = vehicle.section("performance").quantity("other_current", "current", 0.0,
-                                                                      nonnegative=True)
+        c = power_train_from_vehicle(vehicle, "a parts-based rotor", other_current_a)
         lift = float(np.sum(vehicle.efficiencies * np.array([-r.axis[2] for r in vehicle.rotors])))
         if not lift > 0:
             raise InputError("rotors give no lift at equal thrust", file=vehicle.source, field="frame",
                              value=lift)
         weight = vehicle.mass_kg * G0
         return cls.build(c["propeller"], c["motor"], c["esc"], c["battery"], c["atmosphere"],
-                         vehicle.n_rotors, weight, weight / lift, float(other_current_a), source=vehicle.source)
+                         vehicle.n_rotors, weight, weight / lift, c["other_current_a"], source=vehicle.source)
 
     @classmethod
     def build(cls, propeller, motor, esc, battery, atmosphere, n_rotors: int, weight_n: float,

@@ -50,6 +50,35 @@ def components_from_vehicle(vehicle) -> dict:
     return out
 
 
+def power_train_from_vehicle(vehicle, purpose: str, other_current_a: float | None = None) -> dict:
+    """The parts every rotor is made of, as :func:`components_from_vehicle`, all required.
+
+    Adds ``other_current_a`` (the avionics/payload current drawn from the battery, A): the argument, or the
+    vehicle's ``[performance] other_current_a`` (default 0).  ``purpose`` names what needs the parts in the
+    error for a missing ``[propeller]``, ``[motor]`` or ``[battery]`` table, which also says what supplies it.
+    """
+    import math
+
+    from ...io.errors import InputError
+
+    for key in ("propeller", "motor", "battery"):
+        if not vehicle.has_section(key):
+            extra = (": a [rotor] table (seed-000 constants) describes aerodynamics only, add the parts "
+                     "(examples/mikrokopter_quad_parts.toml is the seed-000 quad described that way)"
+                     if vehicle.has_section("rotor") else
+                     ", or describe the rotors by seed-000 constants in a [rotor] table to simulate")
+            raise InputError(f"required table is missing ({purpose} needs [propeller], [motor] and [battery]"
+                             + extra + ")", file=vehicle.source, field=key)
+    c = components_from_vehicle(vehicle)
+    if other_current_a is None:
+        other_current_a = vehicle.section("performance").quantity("other_current", "current", 0.0,
+                                                                  nonnegative=True)
+    elif not (math.isfinite(other_current_a) and other_current_a >= 0):
+        raise InputError("must be >= 0", field="other_current_a", value=other_current_a)
+    c["other_current_a"] = float(other_current_a)
+    return c
+
+
 __all__ = [
     "Atmosphere", "air_density", "isa_pressure_pa", "isa_temperature_k", "ISA_SEA_LEVEL_RHO",
     "SEED002_RHO",
@@ -68,4 +97,5 @@ __all__ = [
     "Propulsor", "PropulsorOperatingPoint", "PropulsorLinearisation", "SteadyState",
     "Linearisation", "propulsor_f_omega", "propulsor_steady_state", "propulsor_linearisation",
     "propulsor_speed_at_throttle", "propulsor_thrust_at_throttle", "components_from_vehicle",
+    "power_train_from_vehicle",
 ]
