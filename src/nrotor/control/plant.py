@@ -52,7 +52,7 @@ from ..io.errors import InputError
 from ..model.dynamics import PlantParams
 from .cascade import LOOPS, CascadeConfig
 
-__all__ = ["LinearPlant", "linear_plant", "vehicle_distributor", "LoopTF", "loop_tfs", "hover_omega"]
+__all__ = ["LinearPlant", "linear_plant", "vehicle_distributor", "LoopTF", "loop_tfs"]
 
 _AX = {"roll": 0, "pitch": 1, "yaw": 2}
 

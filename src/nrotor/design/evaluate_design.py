@@ -64,7 +64,7 @@ from numba import njit
 from ..io.errors import InputError
 from ..io.units import G0
 from ..model.allocation import effectiveness_from_geometry
-from ..model.components import Propulsor, blade_inertia, rotor_inertia
+from ..model.components import Propulsor
 from ..model.components.battery import endurance_s
 from ..model.components.powertrain import motor_point_at_speed, supply_point, uniform_throttle_point
 from ..model.components.propulsor import propulsor_linearisation, propulsor_thrust_at_throttle
