@@ -120,3 +120,17 @@ def test_mikrokopter_from_parts_predicts_the_seed():
     for ax in ("roll_rate", "pitch_rate"):
         assert m[ax].rise_time_s == pytest.approx(0.26, rel=0.30)
     assert m["yaw_rate"].rise_time_s == pytest.approx(0.042, rel=0.30)
+
+
+def test_control_table_with_only_a_rate_is_tuned_at_that_rate(tmp_path):
+    # a [control] table may set the controller rate without any gains: the vehicle then flies on tuned
+    # gains at that rate (it used to fail: "control.roll_rate.p: required field is missing")
+    f = tmp_path / "rate_only.toml"
+    f.write_text((EX / "reference_quad.toml").read_text() + "\n[control]\nsample_rate_hz = 400\n")
+    v = load_vehicle(f)
+    assert not has_gains(v)
+    t = tune(v)
+    assert t.config.sample_rate_hz == 400.0
+    assert tomllib.loads(t.to_toml())["control"]["sample_rate_hz"] == 400
+    r = simulate(v, "seed-steps", loops=("roll_angle",))
+    assert 0.0 < r.metrics["roll_angle"].rise_time_s < 1.0

@@ -38,11 +38,12 @@ from pathlib import Path
 import numpy as np
 
 from ..control.cascade import LOOPS, CascadeConfig
+from ..control.discrete import SAMPLE_RATE_HZ
 from ..control.gains import select_gains
 from ..io.errors import InputError
 from ..model.propulsion import rotor_model_for
 
-__all__ = ["tune", "TuneResult", "BANDWIDTH_FACTOR", "DEFAULT_PM_DEG", "DEFAULT_GM_DB", "has_gains",
+__all__ = ["tune", "TuneResult", "BANDWIDTH_FACTOR", "DEFAULT_PM_DEG", "DEFAULT_GM_DB", "has_gains", "controller_rate_hz",
            "controller_for", "write_vehicle_with_gains"]
 
 DEFAULT_PM_DEG = 60.0     #: seed 000 §5
@@ -148,9 +149,10 @@ def tune(vehicle, *, pm_deg: float = DEFAULT_PM_DEG, gm_db: float = DEFAULT_GM_D
         raise InputError("must be > 0", field="bandwidth_factor", value=bandwidth_factor)
     rm = rotor_model_for(vehicle) if rotor_model is None else rotor_model
     if template is None:
-        rate = CascadeConfig.from_vehicle(vehicle).sample_rate_hz if vehicle.has_section("control") else None
+        # Table 2 at the vehicle's controller rate: a [control] table may set the rate without any gains
         template = CascadeConfig.seed000_table2()
-        if rate is not None:
+        rate = controller_rate_hz(vehicle)
+        if rate != template.sample_rate_hz:
             template = CascadeConfig(template.loops, rate, template.angle_output_scale, template.preset)
     tau = float(rm.time_constant_s)
     w_max = bandwidth_factor / tau
@@ -158,6 +160,17 @@ def tune(vehicle, *, pm_deg: float = DEFAULT_PM_DEG, gm_db: float = DEFAULT_GM_D
                      gain_range=GAIN_RANGE, n_grid=GAIN_GRID, shape_scales=SHAPE_SCALES)
     cfg = CascadeConfig(d.config.loops, d.config.sample_rate_hz, d.config.angle_output_scale, None)
     return TuneResult(cfg, d.loops, float(pm_deg), float(gm_db), float(w_max), tau, rm.kind)
+
+
+def controller_rate_hz(vehicle) -> float:
+    """The ``[control]`` ``sample_rate_*`` of the vehicle (default 487 Hz, seed 000 §5), with or without gains."""
+    if has_gains(vehicle):
+        return float(CascadeConfig.from_vehicle(vehicle).sample_rate_hz)
+    if not vehicle.has_section("control"):
+        return float(SAMPLE_RATE_HZ)
+    s = vehicle.section("control")
+    s.reject_unknown(("preset", "sample_rate", "angle_output_scale") + LOOPS)
+    return float(s.quantity("sample_rate", "frequency", SAMPLE_RATE_HZ, positive=True))
 
 
 def has_gains(vehicle) -> bool:
