@@ -7,11 +7,14 @@ One ``@njit`` loop runs, per control tick (``dt = 1/487 s``):
    pitch (:mod:`nrotor.model.sensors`), with optional seeded Gaussian noise;
 2. the five cascaded loops of :mod:`nrotor.control.cascade` (eqs. (26)-(28));
 3. the distributor (seed 000 eq. (14), saturation rule of
-   :func:`nrotor.model.allocation.distribute`), the ``C_pwm`` map to steady rotor
-   speeds, held for the tick (zero-order hold);
+   :func:`nrotor.model.allocation.distribute`), then per rotor either the ``C_pwm`` map to a steady
+   speed (``[rotor]`` constants) or, for a vehicle described by its parts, the inverse static thrust
+   curve from a thrust command (N) to a throttle (:mod:`nrotor.model.propulsion`); held for the tick
+   (zero-order hold);
 4. ``substeps`` RK4 steps of the plant -- the full rigid-body model
    (:func:`nrotor.model.dynamics.step_full`) or the seed's eqs. (15)-(22)
-   (:func:`nrotor.model.dynamics.step_seed`), both with the rotor lag (15) inside.
+   (:func:`nrotor.model.dynamics.step_seed`), both with the rotor dynamics inside: the lag of eq. (15),
+   or the propulsor (ESC, motor, battery sag, propeller) of the parts.
 
 The collective command ``U_T`` is held at the hover value (seed 000 controls
 attitude only; on its rigs the height is fixed).  The accelerometer angle is
