@@ -30,14 +30,16 @@ What is computed, and the modelling choices
   drag_area_m2``): level flight at tilt ``theta``: ``T_tot cos theta = W``,
   ``T_tot sin theta = D = 1/2 rho C_D S V^2``, so ``V = sqrt(2 W tan theta / (rho
   C_D S))``; the rotors are evaluated with the static (hover) propeller model at
-  thrust ``f / cos theta`` (no translational-lift benefit: conservative).
+  thrust ``f / cos theta`` (no translational-lift benefit, and no thrust loss with the inflow: at high
+  speed this overstates what a propeller gives, see the last warning below).
   Max speed at the tilt limit; range ``V Q_usable / I_b(V)`` maximised over the
   speed (grid of ``tilt_points`` then bounded scalar refinement).
 * **Warnings**: cannot hover; hover throttle above the limit; motor, ESC
   (output current = motor current) and battery (``C_rate x capacity``) current
   over their limits at hover or at full throttle; tip speed above Mach 0.85 at
   full throttle (speed of sound ``sqrt(1.4 x 287.05 x T)`` from the air
-  temperature).
+  temperature); max speed not reachable: the flow through the tilted discs ``V sin theta`` at max speed
+  reaches the propeller's pitch speed at full throttle (rpm x pitch).
 * **Control authority**: the ACAI (Du et al. 2015, :func:`nrotor.controllability.acai`)
   of the hover requirement ``[W, 0, 0, 0]`` with every rotor's thrust in ``[0,
   T_full]`` (the full-throttle thrust of this chain), in the mixed units of
