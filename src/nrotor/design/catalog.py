@@ -43,7 +43,17 @@ Choices (documented in ``docs/catalogues.md``):
 * fractions are in (0, 1], blade counts are whole numbers >= 2, cell counts
   whole numbers >= 1;
 * a motor must satisfy ``no_load_current * resistance < no_load_voltage`` so
-  that K_e of seed 002 eq. (10) is positive.
+  that K_e of seed 002 eq. (10) is positive;
+* every numeric column has a **plausible range** (:class:`Plausible`, SI,
+  wide enough for a 2-inch toy to a 40-inch heavy lifter and for every row of
+  the shipped sheet and the FAST-UAV and UIUC/APC data): a value outside is an
+  error that gives the range in the column's unit and, where reading the value
+  in another unit of its family would make it plausible, names that column
+  (``motor_mass_kg = '650'`` -> "did you mean motor_mass_g?");
+* three row rules catch the mix-ups that single cells cannot show:
+  ``max_current x resistance / voltage`` in [0, 1] (motors), specific energy
+  ``capacity x voltage / mass`` in 20-500 Wh/kg (batteries) and
+  ``pitch / diameter`` in 0.1-3 (propellers); groups get all three.
 
 Examples
 --------
@@ -59,6 +69,11 @@ Examples
 Traceback (most recent call last):
 ...
 nrotor.io.errors.InputError: m.csv: row 1 (line 2), column kv_rpm_per_v = '-920': must be > 0
+>>> kg = "id,kv_rpm_per_v,no_load_current_a,resistance_mohm,mass_kg\\nm1,920,0.5,101,56\\n"
+>>> read_catalog(io.StringIO(kg), "motors", file="m.csv")
+Traceback (most recent call last):
+...
+nrotor.io.errors.InputError: m.csv: row 1 (line 2), column mass_kg = '56': 56 kg is outside the plausible range 0.0005-5 kg of a motor mass; the value looks like grams: did you mean mass_g?
 """
 
 from __future__ import annotations
@@ -70,7 +85,7 @@ import os
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import IO, Iterable
+from typing import IO, Callable, Iterable
 
 import numpy as np
 import pandas as pd
@@ -105,6 +120,134 @@ _RULES = {
 }
 
 
+#: how a unit suffix is printed in messages and in the range column of the docs
+_UNIT_TEXT = {"rpm_per_v": "rpm/V", "v": "V", "a": "A", "w": "W", "n_m": "N m", "mah": "mAh", "ah": "Ah"}
+#: the unit in words, for the unit mix-up hint ("the values look like grams")
+_UNIT_WORDS = {"kg": "kilograms", "g": "grams", "ohm": "ohms", "mohm": "milliohms", "mah": "mAh",
+               "ah": "Ah", "m": "metres", "cm": "centimetres", "mm": "millimetres", "in": "inches"}
+#: relative slack at the ends of a plausible range (a bound written in another unit must pass)
+_RANGE_SLACK = 1e-9
+
+
+def _unit_text(unit: str | None) -> str:
+    return "" if unit is None else _UNIT_TEXT.get(unit, unit)
+
+
+def _num(x: float, digits: int = 6) -> str:
+    """``digits`` significant digits, never an exponent: ``5e-05`` -> ``'0.00005'``."""
+    return np.format_float_positional(float(f"{x:.{digits}g}"), trim="-")
+
+
+@dataclass(frozen=True)
+class Plausible:
+    """The physically plausible range of a numeric catalogue column.
+
+    A value that passes the column's rule (``positive`` ...) but lies outside
+    ``[lo, hi]`` is rejected on load: such values are almost always a unit
+    mix-up (a ``mass_kg`` column holding grams) or a typo.
+
+    Attributes
+    ----------
+    lo, hi : float
+        Bounds in SI (inclusive, with a relative slack of 1e-9).
+    what : str
+        The quantity, with its article, for messages ("a motor mass").
+    basis : str
+        Where the range comes from (the real data it must admit).
+    zero : bool
+        ``0`` is accepted too (a resistance of 0 means "neglected").
+    """
+
+    lo: float
+    hi: float
+    what: str
+    basis: str = ""
+    zero: bool = False
+
+    def contains(self, si):
+        """Elementwise: is the SI value ``si`` plausible?"""
+        si = np.asarray(si, dtype=float)
+        ok = (si >= self.lo * (1 - _RANGE_SLACK)) & (si <= self.hi * (1 + _RANGE_SLACK))
+        return ok | (si == 0) if self.zero else ok
+
+    def text(self, unit: str | None) -> str:
+        """The range in file unit ``unit`` (``None``: dimensionless): ``'0.5-5000 g'``."""
+        f = 1.0 if unit is None else FACTORS[unit]
+        u = _unit_text(unit)
+        s = f"{_num(self.lo / f)}-{_num(self.hi / f)}" + (f" {u}" if u else "")
+        return s + (" (or 0)" if self.zero else "")
+
+
+def _range(lo: float, hi: float, unit: str | None, what: str, basis: str, zero: bool = False) -> Plausible:
+    """A :class:`Plausible` from bounds written in file unit ``unit``."""
+    f = 1.0 if unit is None else FACTORS[unit]
+    return Plausible(lo * f, hi * f, what, basis, zero)
+
+
+# ----------------------------------------------------------------------------- plausible ranges
+# Each range admits every value of the real data sets (checked by tests/test_catalog_plausibility.py):
+#   shipped  = the default sheet nrotor/data/seed002_groups.csv (seed 002 reconstruction, 312 groups);
+#   FAST-UAV = ../shared/data/catalogs/fastuav/ through nrotor.design.importers.import_fastuav
+#              (204 motors incl. 87 maxon EC inrunners down to the 4 mm EC 4, 497 batteries, 74 ESCs,
+#              52 APC propellers);
+#   UIUC/APC = the 210 propellers of ../shared/data/propellers/ (propellers_from_data_files).
+# and the parts of a 2-inch toy to a 40-inch heavy lifter, with margin.  The ranges are wide on
+# purpose: they catch the factor-1000 unit mix-ups (g/kg, mohm/ohm, mAh/Ah) and 25.4 (in/mm), not
+# merely unusual parts.  A quantity with one unit only (kv, volts, amps) has no mix-up to catch:
+# its range only stops absurd numbers.
+_KV = _range(1, 100_000, "rpm_per_v", "a motor speed constant",
+             "FAST-UAV 65-25800 rpm/V, shipped 100-2400; one unit only: from direct-drive torque motors "
+             "to micro motors")
+_NO_LOAD_CURRENT = _range(0, 20, "a", "a motor no-load current",
+                          "FAST-UAV 0.0121-4.5 A, shipped 0.39-2.5 A; 0 = ideal motor (the rule allows it)")
+_NO_LOAD_VOLTAGE = _range(1, 200, "v", "a no-load test voltage",
+                          "FAST-UAV and shipped: 10 V (the default); data sheets quote 8-25 V")
+_MOTOR_RESISTANCE = _range(1, 20_000, "mohm", "a motor winding resistance",
+                           "FAST-UAV 5-1190 mOhm, shipped 16.7-230 mOhm; large outrunners go to ~2 mOhm, "
+                           "coreless micro motors to several ohm")
+_MOTOR_MASS = _range(0.5, 5000, "g", "a motor mass",
+                     "FAST-UAV 1.2 g (maxon EC 4) to 2450 g (maxon EC 60), shipped 16-1620 g; "
+                     "40-inch heavy-lift motors weigh 1.5-3 kg")
+_MOTOR_DIAMETER = _range(3, 250, "mm", "a motor outer diameter",
+                         "FAST-UAV 4-60 mm (maxon names), shipped 23-86.8 mm; heavy-lift pancakes ~150 mm")
+_MOTOR_CURRENT = _range(0.1, 1000, "a", "a motor current limit",
+                        "FAST-UAV 0.188-294 A, shipped 8.3-164 A")
+_MAX_TORQUE = _range(1e-4, 200, "n_m", "a motor torque limit", "FAST-UAV 0.00037-11.7 N m")
+_VOLTAGE = _range(1, 200, "v", "a supply voltage",
+                  "FAST-UAV batteries 3.7-59.2 V, motors 3-48 V, ESCs 7.4-51.8 V; shipped 7.4-44.4 V; "
+                  "1 NiMH cell (1.2 V) to 24S LiHV (~105 V)")
+_POLES = _range(2, 100, None, "a magnet pole count", "FAST-UAV 2-24; 40-inch heavy-lift motors have 40")
+_PROP_DIAMETER = _range(1, 80, "in", "a propeller diameter",
+                        "UIUC/APC 2.24-19 in, FAST-UAV APC 4.1-27 in, shipped 5-29 in; 31 mm micro "
+                        "propellers (1.2 in) to 40-inch and larger heavy-lift propellers")
+_PROP_PITCH = _range(0.3, 50, "in", "a propeller pitch",
+                     "UIUC/APC 0.79-13 in, FAST-UAV APC 3-13 in, shipped 2-9.5 in")
+_BLADES = _range(2, 12, None, "a blade count", "UIUC 2-4, APC and shipped 2; ducted fans have up to 12")
+_PROP_MASS = _range(0.1, 2000, "g", "a propeller mass",
+                    "FAST-UAV APC 3.1-232 g, shipped 4.3-122 g; micro propellers weigh ~0.2 g")
+_CT_STATIC = _range(0.01, 0.5, None, "a static thrust coefficient C_T (n in rev/s)",
+                    "FAST-UAV APC 0.055-0.156")
+_CP_STATIC = _range(0.005, 0.5, None, "a static power coefficient C_P (n in rev/s)",
+                    "FAST-UAV APC 0.023-0.098")
+_CELLS = _range(1, 50, None, "a series cell count", "FAST-UAV 1-16, shipped 2-12")
+_CAPACITY = _range(20, 500_000, "mah", "a battery capacity",
+                   "FAST-UAV 325 mAh-136 Ah, shipped 3.35-81.4 Ah; 1S micro packs have 30 mAh")
+_BATTERY_MASS = _range(1, 100_000, "g", "a battery mass",
+                       "FAST-UAV 12 g-43.5 kg, shipped 141 g-16.8 kg")
+_C_RATE = _range(0.5, 300, None, "a continuous discharge rate (C)", "FAST-UAV 2-70 C, shipped 25 C")
+_BURST_C_RATE = _range(0.5, 500, None, "a burst discharge rate (C)", "FAST-UAV 3-140 C")
+_BATTERY_RESISTANCE = _range(0.05, 2000, "mohm", "a battery internal resistance",
+                             "shipped 1.11-8.96 mOhm (FAST-UAV gives none); large parallel packs ~0.1 mOhm, "
+                             "1S micro packs ~1 Ohm; 0 = neglected", zero=True)
+_USABLE = _range(0.1, 1, None, "a usable share of the capacity",
+                 "no data set gives it; 0.8 is the usual LiPo figure")
+_ESC_CURRENT = _range(0.5, 1000, "a", "an ESC current limit", "FAST-UAV 7-220 A, shipped 10-200 A")
+_ESC_RESISTANCE = _range(0.05, 1000, "mohm", "an ESC resistance",
+                         "shipped 0.75-15 mOhm (FAST-UAV gives none); 0 = neglected", zero=True)
+_ESC_MASS = _range(0.2, 5000, "g", "an ESC mass", "FAST-UAV 0.7-460 g, shipped 6.9-251 g")
+_ESC_POWER = _range(1, 200_000, "w", "an ESC power limit", "FAST-UAV 52-11396 W")
+
+
 @dataclass(frozen=True)
 class Column:
     """One column of a catalogue schema.
@@ -127,6 +270,9 @@ class Column:
         Unit suffix used when writing (the first of the family if empty).
     doc : str
         What the column means.
+    plausible : Plausible or None
+        Range (SI) outside which a value is rejected as physically implausible
+        (``None``: no range, e.g. the group ``id``).
     """
 
     base: str
@@ -136,6 +282,7 @@ class Column:
     default: float | None = None
     unit: str = ""
     doc: str = ""
+    plausible: Plausible | None = None
 
     @property
     def is_text(self) -> bool:
@@ -206,8 +353,8 @@ class Schema:
         return None, None, "unknown column (typo?); known: " + ", ".join(c.file_name for c in self.columns)
 
 
-def _c(base, family, rule, required=False, default=None, unit="", doc=""):
-    return Column(base, family, rule, required, default, unit, doc)
+def _c(base, family, rule, required=False, default=None, unit="", doc="", plausible=None):
+    return Column(base, family, rule, required, default, unit, doc, plausible)
 
 
 _COMMON_HEAD = (
@@ -224,67 +371,76 @@ _COMMON_TAIL = (
 
 SCHEMAS: dict[str, Schema] = {
     "motors": Schema("motors", _COMMON_HEAD + (
-        _c("kv", "speed_constant", "positive", True, doc="speed constant K_V0 (seed 002 eq. 10)"),
-        _c("no_load_current", "current", "nonnegative", True, unit="a", doc="no-load current I_m0"),
-        _c("no_load_voltage", "voltage", "positive", False, 10.0, doc="voltage at which I_m0 is measured (U_m0)"),
-        _c("resistance", "resistance", "positive", True, unit="mohm", doc="winding resistance R_m"),
-        _c("mass", "mass", "positive", True, unit="g", doc="motor mass"),
-        _c("diameter", "length", "positive", unit="mm", doc="outer diameter d_m"),
-        _c("max_current", "current", "positive", doc="maximum current"),
-        _c("max_torque", "torque", "positive", doc="maximum torque"),
-        _c("nominal_voltage", "voltage", "positive", doc="nominal supply voltage"),
-        _c("poles", None, "blades", doc="number of magnet poles"),
+        _c("kv", "speed_constant", "positive", True, doc="speed constant K_V0 (seed 002 eq. 10)", plausible=_KV),
+        _c("no_load_current", "current", "nonnegative", True, unit="a", doc="no-load current I_m0",
+           plausible=_NO_LOAD_CURRENT),
+        _c("no_load_voltage", "voltage", "positive", False, 10.0, doc="voltage at which I_m0 is measured (U_m0)",
+           plausible=_NO_LOAD_VOLTAGE),
+        _c("resistance", "resistance", "positive", True, unit="mohm", doc="winding resistance R_m",
+           plausible=_MOTOR_RESISTANCE),
+        _c("mass", "mass", "positive", True, unit="g", doc="motor mass", plausible=_MOTOR_MASS),
+        _c("diameter", "length", "positive", unit="mm", doc="outer diameter d_m", plausible=_MOTOR_DIAMETER),
+        _c("max_current", "current", "positive", doc="maximum current", plausible=_MOTOR_CURRENT),
+        _c("max_torque", "torque", "positive", doc="maximum torque", plausible=_MAX_TORQUE),
+        _c("nominal_voltage", "voltage", "positive", doc="nominal supply voltage", plausible=_VOLTAGE),
+        _c("poles", None, "blades", doc="number of magnet poles", plausible=_POLES),
     ) + _COMMON_TAIL),
     "propellers": Schema("propellers", _COMMON_HEAD + (
-        _c("diameter", "length", "positive", True, unit="in", doc="diameter D_p"),
-        _c("pitch", "length", "positive", True, unit="in", doc="pitch H_p"),
-        _c("blades", None, "blades", False, 2.0, doc="blade count B_p"),
-        _c("mass", "mass", "positive", unit="g", doc="propeller mass"),
-        _c("ct_static", None, "positive", doc="static C_T = T/(rho n^2 D^4), n in rev/s"),
-        _c("cp_static", None, "positive", doc="static C_P = P/(rho n^3 D^5), n in rev/s"),
+        _c("diameter", "length", "positive", True, unit="in", doc="diameter D_p", plausible=_PROP_DIAMETER),
+        _c("pitch", "length", "positive", True, unit="in", doc="pitch H_p", plausible=_PROP_PITCH),
+        _c("blades", None, "blades", False, 2.0, doc="blade count B_p", plausible=_BLADES),
+        _c("mass", "mass", "positive", unit="g", doc="propeller mass", plausible=_PROP_MASS),
+        _c("ct_static", None, "positive", doc="static C_T = T/(rho n^2 D^4), n in rev/s", plausible=_CT_STATIC),
+        _c("cp_static", None, "positive", doc="static C_P = P/(rho n^3 D^5), n in rev/s", plausible=_CP_STATIC),
         _c("data_file", "text", "text", doc="measured data file (UIUC static or APC PER3)"),
     ) + _COMMON_TAIL),
     "batteries": Schema("batteries", _COMMON_HEAD + (
-        _c("voltage", "voltage", "positive", True, doc="nominal voltage U_b"),
-        _c("cells", None, "count", doc="cells in series"),
-        _c("capacity", "charge", "positive", True, unit="mah", doc="capacity"),
-        _c("mass", "mass", "positive", True, unit="g", doc="pack mass"),
-        _c("max_discharge_c", None, "positive", doc="continuous discharge rate, C"),
-        _c("burst_discharge_c", None, "positive", doc="burst discharge rate, C"),
-        _c("resistance", "resistance", "nonnegative", unit="mohm", doc="internal resistance"),
-        _c("usable_fraction", None, "fraction", doc="usable share of the capacity"),
+        _c("voltage", "voltage", "positive", True, doc="nominal voltage U_b", plausible=_VOLTAGE),
+        _c("cells", None, "count", doc="cells in series", plausible=_CELLS),
+        _c("capacity", "charge", "positive", True, unit="mah", doc="capacity", plausible=_CAPACITY),
+        _c("mass", "mass", "positive", True, unit="g", doc="pack mass", plausible=_BATTERY_MASS),
+        _c("max_discharge_c", None, "positive", doc="continuous discharge rate, C", plausible=_C_RATE),
+        _c("burst_discharge_c", None, "positive", doc="burst discharge rate, C", plausible=_BURST_C_RATE),
+        _c("resistance", "resistance", "nonnegative", unit="mohm", doc="internal resistance",
+           plausible=_BATTERY_RESISTANCE),
+        _c("usable_fraction", None, "fraction", doc="usable share of the capacity", plausible=_USABLE),
     ) + _COMMON_TAIL),
     "escs": Schema("escs", _COMMON_HEAD + (
-        _c("max_current", "current", "positive", True, doc="maximum continuous current"),
-        _c("max_voltage", "voltage", "positive", doc="maximum input voltage"),
-        _c("resistance", "resistance", "nonnegative", unit="mohm", doc="on-resistance"),
-        _c("mass", "mass", "positive", unit="g", doc="mass"),
-        _c("max_power", "power", "positive", doc="maximum power"),
+        _c("max_current", "current", "positive", True, doc="maximum continuous current", plausible=_ESC_CURRENT),
+        _c("max_voltage", "voltage", "positive", doc="maximum input voltage", plausible=_VOLTAGE),
+        _c("resistance", "resistance", "nonnegative", unit="mohm", doc="on-resistance", plausible=_ESC_RESISTANCE),
+        _c("mass", "mass", "positive", unit="g", doc="mass", plausible=_ESC_MASS),
+        _c("max_power", "power", "positive", doc="maximum power", plausible=_ESC_POWER),
     ) + _COMMON_TAIL),
     "groups": Schema("groups", (
         _c("id", None, "count", True, doc="group number, 1-based (seed 002 Table 1 'IDs')"),
         _c("source", "text", "text", doc="seed table that prints the row, or 'reconstructed'"),
-        _c("kv", "speed_constant", "positive", True, doc="K_V0"),
-        _c("battery_voltage", "voltage", "positive", True, doc="U_b"),
-        _c("battery_cells", None, "count", doc="cells in series"),
-        _c("motor_diameter", "length", "positive", True, unit="mm", doc="d_m"),
-        _c("motor_mass", "mass", "positive", True, unit="g", doc="m_m"),
-        _c("no_load_current", "current", "nonnegative", True, doc="I_m0"),
-        _c("no_load_voltage", "voltage", "positive", False, 10.0, doc="U_m0 (seed 002: 10 V)"),
-        _c("resistance", "resistance", "positive", True, unit="mohm", doc="R_m"),
-        _c("motor_max_current", "current", "positive", doc="motor current limit"),
-        _c("prop_diameter", "length", "positive", True, unit="in", doc="D_p"),
-        _c("prop_pitch", "length", "positive", True, unit="in", doc="H_p"),
-        _c("prop_blades", None, "blades", False, 2.0, doc="B_p"),
-        _c("prop_mass", "mass", "positive", unit="g", doc="propeller mass"),
-        _c("battery_capacity", "charge", "positive", unit="mah", doc="battery capacity"),
-        _c("battery_mass", "mass", "positive", unit="g", doc="battery mass"),
-        _c("battery_resistance", "resistance", "nonnegative", unit="mohm", doc="battery internal resistance"),
-        _c("battery_max_discharge_c", None, "positive", doc="battery continuous discharge rate, C"),
-        _c("battery_usable_fraction", None, "fraction", doc="usable share of the battery capacity"),
-        _c("esc_max_current", "current", "positive", doc="ESC current limit"),
-        _c("esc_resistance", "resistance", "nonnegative", unit="mohm", doc="ESC resistance"),
-        _c("esc_mass", "mass", "positive", unit="g", doc="ESC mass"),
+        _c("kv", "speed_constant", "positive", True, doc="K_V0", plausible=_KV),
+        _c("battery_voltage", "voltage", "positive", True, doc="U_b", plausible=_VOLTAGE),
+        _c("battery_cells", None, "count", doc="cells in series", plausible=_CELLS),
+        _c("motor_diameter", "length", "positive", True, unit="mm", doc="d_m", plausible=_MOTOR_DIAMETER),
+        _c("motor_mass", "mass", "positive", True, unit="g", doc="m_m", plausible=_MOTOR_MASS),
+        _c("no_load_current", "current", "nonnegative", True, doc="I_m0", plausible=_NO_LOAD_CURRENT),
+        _c("no_load_voltage", "voltage", "positive", False, 10.0, doc="U_m0 (seed 002: 10 V)",
+           plausible=_NO_LOAD_VOLTAGE),
+        _c("resistance", "resistance", "positive", True, unit="mohm", doc="R_m", plausible=_MOTOR_RESISTANCE),
+        _c("motor_max_current", "current", "positive", doc="motor current limit", plausible=_MOTOR_CURRENT),
+        _c("prop_diameter", "length", "positive", True, unit="in", doc="D_p", plausible=_PROP_DIAMETER),
+        _c("prop_pitch", "length", "positive", True, unit="in", doc="H_p", plausible=_PROP_PITCH),
+        _c("prop_blades", None, "blades", False, 2.0, doc="B_p", plausible=_BLADES),
+        _c("prop_mass", "mass", "positive", unit="g", doc="propeller mass", plausible=_PROP_MASS),
+        _c("battery_capacity", "charge", "positive", unit="mah", doc="battery capacity", plausible=_CAPACITY),
+        _c("battery_mass", "mass", "positive", unit="g", doc="battery mass", plausible=_BATTERY_MASS),
+        _c("battery_resistance", "resistance", "nonnegative", unit="mohm", doc="battery internal resistance",
+           plausible=_BATTERY_RESISTANCE),
+        _c("battery_max_discharge_c", None, "positive", doc="battery continuous discharge rate, C",
+           plausible=_C_RATE),
+        _c("battery_usable_fraction", None, "fraction", doc="usable share of the battery capacity",
+           plausible=_USABLE),
+        _c("esc_max_current", "current", "positive", doc="ESC current limit", plausible=_ESC_CURRENT),
+        _c("esc_resistance", "resistance", "nonnegative", unit="mohm", doc="ESC resistance",
+           plausible=_ESC_RESISTANCE),
+        _c("esc_mass", "mass", "positive", unit="g", doc="ESC mass", plausible=_ESC_MASS),
         _c("estimated", "text", "text",
            doc="'|'-separated base names of the fields whose values are estimated"),
         _c("notes", "text", "text", doc="free text"),
@@ -393,6 +549,13 @@ def from_file_table(table: pd.DataFrame, kind: str, *, file: str | None = None) 
         for i in np.flatnonzero(bad)[:1]:
             note(int(i), order, InputError(rule_msg, file=file, field=_where(int(i), name),
                                            value=text.iloc[i]))
+        if col.plausible is not None:
+            valid = given & ~bad
+            with np.errstate(invalid="ignore"):
+                odd = valid & ~col.plausible.contains(np.where(valid, si, col.plausible.hi))
+            for i in np.flatnonzero(odd)[:1]:
+                note(int(i), order, InputError(_range_message(col, unit, values[i], values[valid]), file=file,
+                                               field=_where(int(i), name), value=text.iloc[i]))
         if col.default is not None:
             si = np.where(empty, col.default, si)
         out[col.si] = pd.Series(si)
@@ -410,6 +573,43 @@ def from_file_table(table: pd.DataFrame, kind: str, *, file: str | None = None) 
     if file is not None:
         df.attrs["file"] = str(file)
     return df
+
+
+def _unit_hint(col: Column, unit: str | None, x: float, column_values: np.ndarray) -> str:
+    """The probable unit mix-up of the file value ``x`` (in ``unit``) of ``col``, or ``''``.
+
+    Another unit of the column's family is a candidate when ``x`` read in that
+    unit is plausible.  If a candidate makes every given value of the column
+    plausible the hint speaks of "the values" and names only such candidates;
+    candidates are ordered by how close the value (the column's median) lands
+    to the middle (log scale) of the range.
+    """
+    rng = col.plausible
+    if rng is None or col.family in (None, "text") or unit is None:
+        return ""
+    middle = math.sqrt(rng.lo * rng.hi) if rng.lo > 0 else rng.hi
+    alts = [u for u in FAMILIES[col.family] if u != unit and bool(rng.contains(x * FACTORS[u]))]
+    whole = [u for u in alts if bool(np.all(rng.contains(column_values * FACTORS[u])))]
+    if whole:
+        alts, noun, ref = whole, "the values look", float(np.median(column_values))
+        if len(column_values) == 1:
+            noun = "the value looks"
+    else:
+        noun, ref = "the value looks", x
+    if not alts:
+        return ""
+    alts.sort(key=lambda u: abs(math.log(max(ref * FACTORS[u], 1e-300) / middle)))
+    words = " or ".join(_UNIT_WORDS.get(u, u) for u in alts)
+    names = " or ".join(f"{col.base}_{u}" for u in alts)
+    return f"; {noun} like {words}: did you mean {names}?"
+
+
+def _range_message(col: Column, unit: str | None, x: float, column_values: np.ndarray) -> str:
+    """``650 kg is outside the plausible range 0.0005-5 kg of a motor mass[; hint]``."""
+    u = _unit_text(unit)
+    shown = f"{_num(x)} {u}" if u else _num(x)
+    return (f"{shown} is outside the plausible range {col.plausible.text(unit)} of {col.plausible.what}"
+            + _unit_hint(col, unit, x, column_values))
 
 
 def _check_ids(df, schema, found, file):
@@ -467,6 +667,115 @@ def _check_rows(df, kind, found, file):
             name = found[ccol][0]
             raise InputError("voltage per cell must lie in [1.0, 4.5] V (check cells against voltage)",
                              file=file, field=_where(i, name), value=int(cells[i]))
+    # rules that catch a unit mix-up the ranges of single cells cannot see (both values plausible
+    # alone); each admits every row of the real data sets by a wide margin (tests/test_catalog_plausibility.py)
+    for rule in _CROSS_RULES:
+        if kind in rule.kinds:
+            _check_cross(df, kind, found, file, rule)
+
+
+@dataclass(frozen=True)
+class _Cross:
+    """A plausible range of a quantity computed from several columns of a row.
+
+    ``q(values)`` computes the quantity from SI columns (``columns[kind]``, in
+    the order of ``terms`` + ``others``); ``terms`` are the columns whose unit
+    may be mixed up; the error names the column whose other unit would fix the
+    row, else ``terms[0]``.
+    """
+
+    name: str                      # "specific energy"
+    what: str                      # "a battery"
+    lo: float
+    hi: float
+    typical: float                 # orders the candidate fixes
+    unit: str                      # unit of the quantity, for messages ("Wh/kg", "")
+    columns: dict                  # kind -> tuple of SI column names (terms first)
+    terms: int                     # how many of the leading columns may carry a unit mix-up
+    q: Callable[..., np.ndarray]   # SI columns -> the quantity
+    detail: str                    # format of the row's values: "{0} x {1} / {2}"
+    basis: str = ""                # where the range comes from
+    why: str = ""                  # what a value outside means, if not obvious
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        return tuple(self.columns)
+
+
+_CROSS_RULES = (
+    _Cross("max_current x resistance / voltage", "a motor", 0.0, 1.0, 0.1, "",
+           {"motors": ("resistance_ohm", "max_current_a", "nominal_voltage_v"),
+            "groups": ("resistance_ohm", "motor_max_current_a", "battery_voltage_v")},
+           1, lambda r, i, u: i * r / u, "{1} x {0} / {2}",
+           "FAST-UAV motors 0.004-0.79 (maxon EC 60 at its 48 V), shipped groups 0.067-0.26",
+           "above 1 the winding alone would drop more than the voltage at the current limit"),
+    _Cross("specific energy", "a battery", 20.0, 500.0, 150.0, "Wh/kg",
+           {"batteries": ("capacity_c", "mass_kg", "voltage_v"),
+            "groups": ("battery_capacity_c", "battery_mass_kg", "battery_voltage_v")},
+           2, lambda c, m, v: c * v / 3600.0 / m, "{0} x {2} / {1}",
+           "FAST-UAV 100-192 Wh/kg, shipped 176-196 Wh/kg; lead-acid ~30, silicon-anode cells ~450"),
+    _Cross("pitch/diameter", "a propeller", 0.1, 3.0, 0.5, "",
+           {"propellers": ("pitch_m", "diameter_m"), "groups": ("prop_pitch_m", "prop_diameter_m")},
+           2, lambda h, d: h / d, "{0} / {1}",
+           "UIUC/APC 0.27-1.29, FAST-UAV APC 0.31-1.5, shipped 0.27-0.6"),
+)
+def _show(col: Column, unit: str | None, si: float) -> str:
+    """An SI value in the file unit of its column, with the unit: ``'400 g'``."""
+    f = 1.0 if unit is None else FACTORS[unit]
+    u = _unit_text(unit)
+    return f"{_num(si / f)} {u}" if u else _num(si / f)
+
+
+def _check_cross(df, kind, found, file, rule: _Cross) -> None:
+    schema = SCHEMAS[kind]
+    by_si = {c.si: c for c in schema.columns}
+    names = rule.columns[kind]
+    arrays = [df[n].to_numpy(dtype=float) for n in names]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        q = rule.q(*arrays)
+        bad = np.flatnonzero(np.isfinite(q) & ((q < rule.lo) | (q > rule.hi)))
+    if not len(bad):
+        return
+    i = int(bad[0])
+    cols = [by_si[n] for n in names]
+    units = [found[c.base][1] if c.base in found else c.write_unit for c in cols]
+    row = [float(a[i]) for a in arrays]
+    fixes = []   # (distance, term index, new unit)
+    for k in range(rule.terms):
+        col, unit = cols[k], units[k]
+        if col.family in (None, "text") or unit is None:
+            continue
+        x = row[k] / FACTORS[unit]
+        for u in FAMILIES[col.family]:
+            if u == unit or not bool(col.plausible.contains(x * FACTORS[u])):
+                continue
+            trial = list(row)
+            trial[k] = x * FACTORS[u]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                q2 = float(rule.q(*trial))
+            if rule.lo <= q2 <= rule.hi:
+                fixes.append((abs(math.log(max(q2, 1e-300) / rule.typical)), k, u))
+    fixes.sort()
+    k = fixes[0][1] if fixes else 0
+    detail = rule.detail.format(*(_show(c, u, v) for c, u, v in zip(cols, units, row)))
+    unit_q = f" {rule.unit}" if rule.unit else ""
+    msg = (f"{rule.name} = {_num(q[i], 3)}{unit_q} ({detail}) is outside the plausible range "
+           f"{_num(rule.lo)}-{_num(rule.hi)}{unit_q} of {rule.what}")
+    if rule.why:
+        msg += f" ({rule.why})"
+    if fixes:
+        said: dict[int, list[str]] = {}
+        for _, j, u in fixes:
+            said.setdefault(j, []).append(_UNIT_WORDS.get(u, u))
+        words = [f"the {cols[j].base.replace('_', ' ')} {'looks ' if n == 0 else ''}like " + " or ".join(w)
+                 for n, (j, w) in enumerate(said.items())]
+        msg += "; " + " or ".join(words) + ": did you mean " + " or ".join(
+            f"{cols[j].base}_{u}" for _, j, u in fixes) + "?"
+    else:
+        msg += "; check the units of " + ", ".join(found[c.base][0] for c in cols if c.base in found)
+    name = found[cols[k].base][0]
+    value = float(f"{row[k] / (1.0 if units[k] is None else FACTORS[units[k]]):.12g}")
+    raise InputError(msg, file=file, field=_where(i, name), value=value)
 
 
 # ----------------------------------------------------------------------------- reading
