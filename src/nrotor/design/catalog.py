@@ -97,7 +97,7 @@ __all__ = [
     "Column", "Schema", "SCHEMAS", "KINDS", "ESTIMATED_SEPARATOR",
     "load_catalog", "read_catalog", "save_catalog", "write_catalog",
     "from_file_table", "to_file_table", "default_groups", "DEFAULT_GROUPS_RESOURCE", "summary",
-    "schema_markdown", "combine_groups",
+    "schema_markdown", "plausibility_markdown", "Plausible", "combine_groups",
     "motor_from_row", "propeller_from_row", "battery_from_row", "esc_from_row", "group_components",
 ]
 
@@ -203,7 +203,7 @@ _NO_LOAD_CURRENT = _range(0, 20, "a", "a motor no-load current",
 _NO_LOAD_VOLTAGE = _range(1, 200, "v", "a no-load test voltage",
                           "FAST-UAV and shipped: 10 V (the default); data sheets quote 8-25 V")
 _MOTOR_RESISTANCE = _range(1, 20_000, "mohm", "a motor winding resistance",
-                           "FAST-UAV 5-1190 mOhm, shipped 16.7-230 mOhm; large outrunners go to ~2 mOhm, "
+                           "FAST-UAV 5-1190 mohm, shipped 16.7-230 mohm; large outrunners go to ~2 mohm, "
                            "coreless micro motors to several ohm")
 _MOTOR_MASS = _range(0.5, 5000, "g", "a motor mass",
                      "FAST-UAV 1.2 g (maxon EC 4) to 2450 g (maxon EC 60), shipped 16-1620 g; "
@@ -237,13 +237,13 @@ _BATTERY_MASS = _range(1, 100_000, "g", "a battery mass",
 _C_RATE = _range(0.5, 300, None, "a continuous discharge rate (C)", "FAST-UAV 2-70 C, shipped 25 C")
 _BURST_C_RATE = _range(0.5, 500, None, "a burst discharge rate (C)", "FAST-UAV 3-140 C")
 _BATTERY_RESISTANCE = _range(0.05, 2000, "mohm", "a battery internal resistance",
-                             "shipped 1.11-8.96 mOhm (FAST-UAV gives none); large parallel packs ~0.1 mOhm, "
-                             "1S micro packs ~1 Ohm; 0 = neglected", zero=True)
+                             "shipped 1.11-8.96 mohm (FAST-UAV gives none); large parallel packs ~0.1 mohm, "
+                             "1S micro packs ~1 ohm; 0 = neglected", zero=True)
 _USABLE = _range(0.1, 1, None, "a usable share of the capacity",
                  "no data set gives it; 0.8 is the usual LiPo figure")
 _ESC_CURRENT = _range(0.5, 1000, "a", "an ESC current limit", "FAST-UAV 7-220 A, shipped 10-200 A")
 _ESC_RESISTANCE = _range(0.05, 1000, "mohm", "an ESC resistance",
-                         "shipped 0.75-15 mOhm (FAST-UAV gives none); 0 = neglected", zero=True)
+                         "shipped 0.75-15 mohm (FAST-UAV gives none); 0 = neglected", zero=True)
 _ESC_MASS = _range(0.2, 5000, "g", "an ESC mass", "FAST-UAV 0.7-460 g, shipped 6.9-251 g")
 _ESC_POWER = _range(1, 200_000, "w", "an ESC power limit", "FAST-UAV 52-11396 W")
 
@@ -1041,14 +1041,15 @@ def group_components(row, model: str = "eq8") -> dict:
 
 
 def schema_markdown(kind: str) -> str:
-    """The columns of ``kind`` as a Markdown table (file name, units accepted, rule, SI column).
+    """The columns of ``kind`` as a Markdown table (file name, units accepted, rule,
+    plausible range in the column's written unit, SI column).
 
     >>> print(schema_markdown("escs").splitlines()[5])
-    | `max_current_a` | a | yes | must be > 0 | `max_current_a` | maximum continuous current |
+    | `max_current_a` | a | yes | must be > 0 | 0.5-1000 A | `max_current_a` | maximum continuous current |
     """
     schema = _schema(kind, None)
-    lines = ["| column | units | required | rule | SI column | meaning |",
-             "| --- | --- | --- | --- | --- | --- |"]
+    lines = ["| column | units | required | rule | plausible range | SI column | meaning |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
     for c in schema.columns:
         units = "text" if c.is_text else ("-" if c.family is None else ", ".join(FAMILIES[c.family]))
         rule = "" if c.is_text else _RULES[c.rule][1]
@@ -1056,7 +1057,37 @@ def schema_markdown(kind: str) -> str:
             rule += f" (default {c.default:g}, SI)"
         req = "yes" if c.required else "no"
         doc = c.doc.replace("|", "\\|")
-        lines.append(f"| `{c.file_name}` | {units} | {req} | {rule} | `{c.si}` | {doc} |")
+        rng = "" if c.is_text else ("-" if c.plausible is None else c.plausible.text(c.write_unit))
+        lines.append(f"| `{c.file_name}` | {units} | {req} | {rule} | {rng} | `{c.si}` | {doc} |")
+    return "\n".join(lines)
+
+
+def plausibility_markdown() -> str:
+    """The plausible ranges and row rules, with where each comes from, as a Markdown table.
+
+    One row per range (columns that share a range are listed together), in the
+    written unit of its first column; then the row rules.
+
+    >>> plausibility_markdown().splitlines()[6].split(" | ")[:3]
+    ['| a motor mass', '0.5-5000 g', 'motors `mass_g`; groups `motor_mass_g`']
+    """
+    seen: dict[int, tuple[Plausible, Column, list[str]]] = {}
+    for kind, schema in SCHEMAS.items():
+        for c in schema.numeric:
+            if c.plausible is None:
+                continue
+            entry = seen.setdefault(id(c.plausible), (c.plausible, c, []))
+            entry[2].append(f"{kind} `{c.file_name}`")
+    lines = ["| quantity | plausible range | columns | evidence and reason |", "| --- | --- | --- | --- |"]
+    for rng, first, where in seen.values():
+        lines.append(f"| {rng.what} | {rng.text(first.write_unit)} | {'; '.join(where)} | {rng.basis} |")
+    for rule in _CROSS_RULES:
+        unit = f" {rule.unit}" if rule.unit else ""
+        where = "; ".join(f"{k} " + ", ".join(f"`{_by_si(k, n).file_name}`" for n in cols)
+                          for k, cols in rule.columns.items())
+        basis = rule.basis + (f"; {rule.why}" if rule.why else "")
+        lines.append(f"| row rule: {rule.name} of {rule.what} | {_num(rule.lo)}-{_num(rule.hi)}{unit} | "
+                     f"{where} | {basis} |")
     return "\n".join(lines)
 
 
@@ -1134,6 +1165,13 @@ def combine_groups(motors: pd.DataFrame, propellers: pd.DataFrame, batteries: pd
     shown = pd.DataFrame({k: (shown[k] if k in text_cols else shown[k].map(lambda v, k=k: _fmt(v, k in integer)))
                           for k in shown.columns})
     return from_file_table(shown, "groups", file="<combined groups>")
+
+
+def _by_si(kind: str, si_name: str) -> Column:
+    for c in SCHEMAS[kind].columns:
+        if c.si == si_name:
+            return c
+    raise KeyError(si_name)
 
 
 def _si_base(kind: str, si_name: str) -> str:
