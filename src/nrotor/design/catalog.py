@@ -73,7 +73,8 @@ nrotor.io.errors.InputError: m.csv: row 1 (line 2), column kv_rpm_per_v = '-920'
 >>> read_catalog(io.StringIO(kg), "motors", file="m.csv")
 Traceback (most recent call last):
 ...
-nrotor.io.errors.InputError: m.csv: row 1 (line 2), column mass_kg = '56': 56 kg is outside the plausible range 0.0005-5 kg of a motor mass; the value looks like grams: did you mean mass_g?
+nrotor.io.errors.InputError: m.csv: row 1 (line 2), column mass_kg = '56': 56 kg is outside the plausible
+range 0.0005-5 kg of a motor mass; the value looks like grams: did you mean mass_g?
 """
 
 from __future__ import annotations
