@@ -207,6 +207,16 @@ def test_fastuav_catalogues_pass_and_round_trip(tmp_path, kind, name, rows):
     assert len(load_catalog(tmp_path / name, kind)) == rows
 
 
+PARTS = Path(__file__).resolve().parents[1] / "src" / "nrotor" / "data" / "parts"
+PART_KINDS = [k for k in ("motors", "propellers", "batteries", "escs") if (PARTS / f"{k}.csv").is_file()]
+
+
+@pytest.mark.parametrize("kind", PART_KINDS)
+def test_shipped_parts_catalogue_passes(kind):
+    # the real products of nrotor/data/parts (issue 9 item 7)
+    assert len(load_catalog(PARTS / f"{kind}.csv", kind)) > 0
+
+
 @needs_data
 def test_propeller_data_files_pass():
     df = propellers_from_data_files(DATA / "propellers")
@@ -223,6 +233,7 @@ def test_real_data_stay_inside_every_range_with_the_documented_extremes():
             ("escs", import_fastuav(FASTUAV / "escs.csv", "escs")),
             ("propellers", import_fastuav(FASTUAV / "apc_mr_propellers.csv", "propellers")),
             ("propellers", propellers_from_data_files(DATA / "propellers"))]
+    sets += [(kind, load_catalog(PARTS / f"{kind}.csv", kind)) for kind in PART_KINDS]
     for kind, df in sets:
         for c in SCHEMAS[kind].numeric:
             if c.plausible is None:

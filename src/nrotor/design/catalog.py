@@ -191,7 +191,8 @@ def _range(lo: float, hi: float, unit: str | None, what: str, basis: str, zero: 
 #   FAST-UAV = ../shared/data/catalogs/fastuav/ through nrotor.design.importers.import_fastuav
 #              (204 motors incl. 87 maxon EC inrunners down to the 4 mm EC 4, 497 batteries, 74 ESCs,
 #              52 APC propellers);
-#   UIUC/APC = the 210 propellers of ../shared/data/propellers/ (propellers_from_data_files).
+#   UIUC/APC = the 210 propellers of ../shared/data/propellers/ (propellers_from_data_files);
+#   parts    = the real products of nrotor/data/parts/ (72 rows; all at least x3 inside every range).
 # and the parts of a 2-inch toy to a 40-inch heavy lifter, with margin.  The ranges are wide on
 # purpose: they catch the factor-1000 unit mix-ups (g/kg, mohm/ohm, mAh/Ah) and 25.4 (in/mm), not
 # merely unusual parts.  A quantity with one unit only (kv, volts, amps) has no mix-up to catch:
