@@ -33,7 +33,7 @@ FACTORS: dict[str, float] = {
     # angle
     "rad": 1.0, "deg": math.pi / 180.0,
     # angular speed
-    "rad_per_s": 1.0, "rpm": RPM,
+    "rad_per_s": 1.0, "rpm": RPM, "deg_per_s": math.pi / 180.0,
     # frequency
     "hz": 1.0,
     # force, torque
@@ -50,6 +50,7 @@ FACTORS: dict[str, float] = {
     "kg_per_m3": 1.0, "m_per_s": 1.0,
     "n_per_rad2_s2": 1.0, "n_m_per_rad2_s2": 1.0,
     "1_per_s": 1.0,
+    "wh_per_kg": 3600.0,            # specific energy in J/kg
     "c": 1.0,  # C rate (1/h multiple of capacity): kept as a plain number
     "pct": 0.01,
     # acceleration, lift-curve slope
@@ -63,7 +64,7 @@ FAMILIES: dict[str, tuple[str, ...]] = {
     "mass": ("kg", "g"),
     "time": ("s", "ms", "min", "h"),
     "angle": ("rad", "deg"),
-    "angular_speed": ("rad_per_s", "rpm"),
+    "angular_speed": ("rad_per_s", "rpm", "deg_per_s"),
     "frequency": ("hz",),
     "force": ("n",),
     "torque": ("n_m",),
@@ -82,6 +83,7 @@ FAMILIES: dict[str, tuple[str, ...]] = {
     "fraction": ("pct",),
     "acceleration": ("m_per_s2",),
     "lift_slope": ("per_rad", "per_deg"),
+    "specific_energy": ("wh_per_kg",),
 }
 
 

@@ -51,7 +51,7 @@ from .propeller import TablePropeller
 
 __all__ = ["rotor_speed_at_thrust", "rotor_thrust", "rotor_torque", "motor_speed_at_throttle",
            "motor_point", "motor_point_at_speed", "supply_point", "rotors_point", "hover_point",
-           "uniform_throttle_point", "speed_fixed_point",
+           "uniform_throttle_point", "throttle_point", "speed_fixed_point",
            "FIXED_POINT_RTOL", "FIXED_POINT_MAX_ITER"]
 
 #: relative step at which :func:`speed_fixed_point` stops (``|w_new - w| <= rtol max(w, 1 rad/s)``)
@@ -337,6 +337,76 @@ def uniform_throttle_point(sigma, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_
     u_e = battery_terminal_voltage(u_b, i_b, r_b) if battery_sag else u_b + 0.0 * i_b
     return {"omega": w, "thrust": rotor_thrust(w, c_t), "torque": torque, "i_m": i_m, "u_m": u_m,
             "i_esc": i_esc, "i_b": i_b, "u_e": u_e}
+
+
+def throttle_point(sigma, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, on=None, iterations=64):
+    """Rotors of any kinds on one battery, all at throttle ``sigma``: speeds, thrusts and currents.
+
+    The general case of :func:`uniform_throttle_point` (which has a closed form only for ``n``
+    identical rotors): each rotor sees ``sigma U_e`` through ``R_m + R_e``
+    (:func:`motor_speed_at_throttle`), and the ESC input voltage is the battery's terminal voltage
+    ``U_e = U_b - R_b (sum_i sigma I_m,i(U_e) + I_other)``.  The right-hand side falls as ``U_e``
+    rises (more voltage, more current), so ``U_e`` is the unique root in ``[0, U_b - R_b I_other]``,
+    found by bisection (``iterations`` halvings: 64 reach the last bit of a double).
+
+    Parameters
+    ----------
+    sigma : float or array_like (...)
+        Common throttle in [0, 1].
+    c_t, c_m, k_e, i0, r_m, r_e : array_like (..., n)
+        Per-rotor constants; the **last axis** runs over the rotors.
+    u_b, r_b, i_other : array_like (...)
+        Battery voltage (V), internal resistance (ohm), other loads (A).
+    on : bool array (..., n), optional
+        Rotors on this battery (default all); the others draw nothing and report zeros.
+
+    Returns
+    -------
+    dict of ndarray
+        Per rotor (..., n): ``omega, thrust, torque, i_m, u_m, i_esc``; per battery (...):
+        ``i_b, u_e``.
+
+    Examples
+    --------
+    >>> p = throttle_point(1.0, [1.2e-5] * 4, [2e-7] * 4, [0.0107] * 4, [0.5] * 4, [0.1] * 4, [0.0] * 4,
+    ...                    12.0, 0.02)
+    >>> q = uniform_throttle_point(1.0, 4, 1.2e-5, 2e-7, 0.0107, 0.5, 0.1, 0.0, 12.0, 0.02)
+    >>> bool(abs(float(p["omega"][0]) - float(q["omega"])) < 1e-9 * float(q["omega"]))
+    True
+    """
+    c_t, c_m, k_e, i0, r_m, r_e = np.broadcast_arrays(*(np.asarray(v, dtype=float)
+                                                        for v in (c_t, c_m, k_e, i0, r_m, r_e)))
+    shape = c_t.shape
+    s = np.broadcast_to(np.asarray(sigma, dtype=float)[..., None] if np.ndim(sigma) else
+                        np.asarray(sigma, dtype=float), shape)
+    mask = np.ones(shape, dtype=bool) if on is None else np.broadcast_to(np.asarray(on, dtype=bool), shape)
+    u_b = np.asarray(u_b, dtype=float)
+    r_b = np.asarray(r_b, dtype=float)
+    i_other = np.asarray(i_other, dtype=float)
+    r_s = r_m + r_e
+
+    def currents(u_e):
+        w = motor_speed_at_throttle(s, u_e[..., None], r_s, c_m, k_e, k_e, i0)
+        i_m = np.where(w > 0, motor_current(rotor_torque(w, c_m), k_e, i0), s * u_e[..., None] / r_s)
+        return w, np.where(mask, i_m, 0.0)
+
+    hi = np.broadcast_to(u_b - r_b * i_other, shape[:-1]).astype(float).copy()
+    lo = np.zeros_like(hi)
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        _, i_m = currents(mid)
+        i_b = np.sum(s * i_m, axis=-1) + i_other
+        too_high = mid > u_b - r_b * i_b           # the pack cannot hold U_e = mid at that current
+        hi = np.where(too_high, mid, hi)
+        lo = np.where(too_high, lo, mid)
+    u_e = 0.5 * (lo + hi)
+    w, i_m = currents(u_e)
+    w = np.where(mask, w, 0.0)
+    torque = rotor_torque(w, c_m)
+    i_esc = esc_input_current(s, i_m)
+    return {"omega": w, "thrust": rotor_thrust(w, c_t), "torque": torque, "i_m": i_m,
+            "u_m": np.where(mask, motor_voltage(w, i_m, k_e, r_m), 0.0), "i_esc": i_esc,
+            "i_b": np.sum(i_esc, axis=-1) + i_other, "u_e": u_e}
 
 
 # ----------------------------------------------------------------------------- speed-dependent propellers
