@@ -14,7 +14,7 @@ from nrotor.design.study import study_from_dict
 from nrotor.io.units import G0
 
 HEX = {"layout": {"kind": "star_with_centre_pair", "n_outer": 4, "groups": [1, 1, 1, 1, 2, 2]},
-       "mass": {"targets_kg": [10.0]}, "doc": {"recovery_times_s": [0.05]}}
+       "mass": {"targets_kg": [10.0]}, "inertia": {"model": "disk"}, "doc": {"recovery_times_s": [0.05]}}
 
 
 @pytest.fixture(scope="module")
@@ -75,30 +75,37 @@ def test_geometry_mass_inertia_by_hand(hexa):
     # 29 in outer props (ID 312) overlap their neighbours on a 1.5 m tip-to-tip disk:
     # l = 0.75 - 0.3683 = 0.3817 m, neighbour distance l sqrt(2) = 0.540 m < 2 R = 0.737 m
     big = g.index([312, 118])
-    assert screen(st2, g, big[None, :], 10.0).reason[0] == "size"
-    assert screen(st, g, big[None, :], 10.0).reason[0] != "size"     # hubs: 1.06 m > 0.737 m
+    assert screen(st2, g, big[None, :], 10.0).reason[0] == "overlap"
+    assert screen(st, g, big[None, :], 10.0).reason[0] not in ("size", "overlap")   # hubs: 1.06 m > 0.737 m
 
 
 def test_hover_chain_endurance_by_hand(hexa):
-    # Shi et al. chain written out here independently of performance_vec:
-    # w = sqrt(T/c_T), I_m = c_M w^2 / K_t + I_0, U_o = K_e w + I_m (R_m + R_e),
-    # group battery: (I_b)(U_b - R_b I_b) = sum U_o I_m, t = Q / I_b
+    # Shi et al. chain written out here independently of performance_vec, with the closed mass
+    # budget: w = sqrt(T/c_T), I_m = c_M w^2 / K_t + I_0, U_o = K_e w + I_m (R_m + R_e); both groups of
+    # 118 + 244 are 6S, so they share one pack (group 1's catalogue entry) scaled to the battery mass
+    # the budget leaves: m_b = 10 kg - 4 (m_motor + m_prop + m_esc)_118 - 2 (...)_244 (no frame here);
+    # Q = Q_entry m_b / m_entry, R_b = R_entry m_entry / m_b; (I_b)(U_b - R_b I_b) = sum U_o I_m, t = Q_u / I_b
     st, g = hexa
     d = (118, 244)
     row = g.index(list(d))
     sc = screen(st, g, row[None, :], 10.0)
     T = 10 * G0 / 6
-    t_min = []
+    assert g.u_b[row[0]] == g.u_b[row[1]]
+    P = 0.0
     for gi, nrot in ((0, 4), (1, 2)):
         i = row[gi]
         w = math.sqrt(T / g.c_t[i])
         im = g.c_m[i] * w * w / g.k_e[i] + g.i0[i]
         uo = g.k_e[i] * w + im * (g.r_m[i] + g.esc_r[i])
-        P = nrot * uo * im
-        ub, rb = g.u_b[i], g.battery_r[i]
-        ib = (ub - math.sqrt(ub * ub - 4 * rb * P)) / (2 * rb)      # smaller root
-        t_min.append(g.battery_charge_c[i] / ib / 60)
-    assert sc.hover_endurance_min[0] == pytest.approx(min(t_min), rel=1e-10)
+        P += nrot * uo * im
+    m_b = 10.0 - 4 * g.propulsor_mass_kg[row[0]] - 2 * g.propulsor_mass_kg[row[1]]
+    assert sc.mass_breakdown["battery"][0] == pytest.approx(m_b, rel=1e-12)
+    scale = m_b / g.battery_mass_kg[row[0]]
+    ub, rb = g.u_b[row[0]], g.battery_r[row[0]] / scale
+    ib = (ub - math.sqrt(ub * ub - 4 * rb * P)) / (2 * rb)      # smaller root
+    assert sc.hover_endurance_min[0] == pytest.approx(g.battery_charge_c[row[0]] * scale / ib / 60, rel=1e-10)
+    # plausible by construction: hover time <= usable energy / power drawn from the ESCs
+    assert sc.hover_endurance_min[0] * 60 <= g.battery_charge_c[row[0]] * scale * ub / P * (1 + 1e-12)
 
 
 def test_bounds_are_upper_bounds_and_reach_bound_is_exact(hexa):

@@ -89,7 +89,12 @@ def test_layout_errors(tmp_path, patch, field, rule):
     ("[search]\ndesigns = [[1, 2]]\n", "search.designs", "only used with mode"),
     ("[doc]\nsteps = 80\n", "doc.steps", "<= 50"),
     ("[constraints]\nmax_hover_throttle = 1.2\n", "constraints.max_hover_throttle", "<= 1.0"),
-    ("[objectives]\npareto = [\"hover_endurance_min\", \"mass_kg\"]\n", "objectives.pareto", "include \"doc\""),
+    ("[objectives]\nprimary = \"speed\"\n", "objectives.primary", "must be one of"),
+    ("[constraints]\nmotor_current = \"peak\"\n", "constraints.motor_current", "full_throttle"),
+    ("[constraints]\nmin_thrust_to_weight = -1\n", "constraints.min_thrust_to_weight", "> 0"),
+    ("[constraints]\nmin_doc = 0.1\nmin_doc_scaled = 1.0\n", "constraints.min_doc_scaled", "not both"),
+    ("[inertia]\nmodel = \"given\"\ninertia_kg_m2 = [1, 1, 3]\n", "inertia.inertia_kg_m2", "triangle"),
+    ("[catalogue]\nmotors = \"bundled\"\n", "catalogue.propellers", "all four"),
     ("[objectives]\npareto = [\"doc\", \"speed\"]\n", "objectives.pareto", "two or more distinct"),
     ("[sensitivity]\ntrims = [\"level\"]\n", "sensitivity.trims", "must be a list of"),
 ])

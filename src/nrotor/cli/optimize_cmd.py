@@ -37,6 +37,9 @@ def register(subparsers) -> None:
     p.add_argument("--steps", metavar="N", default=None, help="exact N-step DOC instead of continuous time")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print one JSON object (winners, fronts, stats)")
+    p.add_argument("--write-winner", metavar="FILE", default=None,
+                   help="write the winner (of the first scenario that has one) as a vehicle file that "
+                        "nrotor evaluate / simulate / tune read")
     p.set_defaults(func=run)
 
 
@@ -56,6 +59,8 @@ def run(args) -> int:
     from ..design.optimize import run_study
     from ..design.study import load_study
     study = load_study(args.study)
+    if args.write_winner and Path(args.write_winner).resolve() == Path(args.study).resolve():
+        raise InputError("would overwrite the study file", field="--write-winner", value=args.write_winner)
     steps = _int(args.steps, "--steps", 1, 50)
     workers = _int(args.workers, "--workers", 1, 1024)
     if args.scheduler and args.serial:
@@ -64,6 +69,9 @@ def run(args) -> int:
     store = args.store or str(Path(args.study).with_suffix("")) + ".results.sqlite"
     result = run_study(study, backend=backend, store=store, prune=not args.no_prune, steps=steps,
                        workers=workers, progress=not (args.quiet or args.json), overwrite=args.overwrite)
+    winner_file = None
+    if args.write_winner:
+        winner_file = _write_winner(result, args.write_winner)
     report = None
     if args.report:
         from ..report.study_report import write_study_report
@@ -72,13 +80,31 @@ def run(args) -> int:
         d = result.to_dict()
         out = {"study": study.name, "store": result.store_path, "report": report, "stats": d["stats"],
                "scenarios": [{k: s[k] for k in ("mass_kg", "t_r", "n_designs", "n_feasible", "n_evaluated",
-                                                 "n_pruned", "winner", "front")} for s in d["scenarios"]],
-               "sensitivity": d["sensitivity"]}
+                                                 "n_pruned", "rejected", "winner", "front")} for s in d["scenarios"]],
+               "sensitivity": d["sensitivity"], "winner_file": winner_file}
         print(json.dumps(out, allow_nan=False))
     else:
         print(result.table())
         print(f"\nresults store: {result.store_path}")
         if report:
             print(f"report: {report}")
+        if winner_file:
+            print(f"winner written to {winner_file}: nrotor evaluate {winner_file}")
         sys.stdout.flush()
     return 0
+
+
+def _write_winner(result, path: str) -> str:
+    from ..design.export import design_ids_vehicle_toml
+    from ..design.space import GroupTable
+    for s in result.scenarios:
+        if s.winner is not None:
+            groups = GroupTable.for_study(result.study)
+            text = design_ids_vehicle_toml(result.study, groups, s.winner["ids"], s.mass_kg)
+            try:
+                Path(path).write_text(text + "\n", encoding="utf-8")
+            except OSError as exc:
+                raise InputError(f"cannot write the vehicle file ({exc.strerror})", field="--write-winner",
+                                 value=path) from None
+            return path
+    raise InputError("no scenario has a feasible winner to write", field="--write-winner", value=path)

@@ -66,106 +66,25 @@ from ..io.units import G0
 from ..model.allocation import effectiveness_from_geometry
 from ..model.components import Propulsor
 from ..model.components.battery import endurance_s
-from ..model.components.powertrain import motor_point_at_speed, supply_point, uniform_throttle_point
+from ..model.components.powertrain import motor_point_at_speed, supply_point, throttle_point
 from ..model.components.propulsor import propulsor_linearisation, propulsor_thrust_at_throttle
 from ..model.linear import input_map
 from ..model.trim import hover_trim_batch
 from ..model.vehicle import coaxial_star_rotors, star_rotors, star_with_centre_pair_rotors
-from .catalog import default_groups, group_components, load_catalog
+from .catalog import group_components
+from .space import GroupTable
 from .study import Study
 
 __all__ = ["GroupTable", "layout_rotors", "screen", "Screening", "xi1_bound", "phi_integral",
            "design_model", "evaluate_design", "reach_bound", "phi_functions", "DesignEvaluation", "SCREEN_REASONS"]
 
 #: why a design fails the screening (first failing check, in this order)
-SCREEN_REASONS = ("size", "trim", "hover_throttle", "hover_chain", "motor_current", "battery_current",
-                  "endurance")
-
-
-# ----------------------------------------------------------------------------- catalogue arrays
-@dataclass
-class GroupTable:
-    """Per-group model constants of a ``groups`` catalogue (one array element per row).
-
-    Built once from the component objects of :func:`nrotor.design.catalog.group_components`
-    (eq. (8) propeller at the study's air density, eq. (10) motor, ESC, battery), so
-    that the vectorised screening and the per-design path use the same numbers.
-    """
-
-    ids: np.ndarray
-    c_t: np.ndarray
-    c_m: np.ndarray
-    k_e: np.ndarray
-    r_m: np.ndarray
-    i0: np.ndarray
-    inertia: np.ndarray           #: J_i = motor rotor + propeller, kg m^2
-    u_b: np.ndarray
-    radius_m: np.ndarray
-    motor_max_current_a: np.ndarray
-    esc_r: np.ndarray
-    propulsor_mass_kg: np.ndarray  #: motor + propeller + ESC, kg
-    battery_charge_c: np.ndarray   #: usable charge, C
-    battery_r: np.ndarray
-    battery_mass_kg: np.ndarray
-    battery_max_current_a: np.ndarray
-    kv_rpm_per_v: np.ndarray
-    diameter_in: np.ndarray
-    pitch_in: np.ndarray
-    rho: float
-    table: Any = None             #: the SI DataFrame
-
-    @classmethod
-    def from_frame(cls, df, rho: float) -> "GroupTable":
-        cols: dict[str, list] = {k: [] for k in (
-            "c_t", "c_m", "k_e", "r_m", "i0", "inertia", "u_b", "radius_m", "motor_max_current_a",
-            "esc_r", "propulsor_mass_kg", "battery_charge_c", "battery_r", "battery_mass_kg",
-            "battery_max_current_a")}
-        for _, row in df.iterrows():
-            c = group_components(row)
-            prop, mot, esc, bat = c["propeller"], c["motor"], c["esc"], c["battery"]
-            ct, cm = prop.coefficients(0.0, rho)
-            p = Propulsor(prop, mot, esc, battery_voltage_v=c["battery_voltage_v"])
-            cols["c_t"].append(float(ct))
-            cols["c_m"].append(float(cm))
-            cols["k_e"].append(mot.k_e)
-            cols["r_m"].append(mot.resistance_ohm)
-            cols["i0"].append(mot.no_load_current_a)
-            cols["inertia"].append(p.inertia_kg_m2)
-            cols["u_b"].append(c["battery_voltage_v"])
-            cols["radius_m"].append(prop.diameter_m / 2.0)
-            cols["motor_max_current_a"].append(mot.max_current_a)
-            cols["esc_r"].append(esc.resistance_ohm)
-            cols["propulsor_mass_kg"].append(mot.mass_kg + prop.mass_kg + esc.mass_kg)
-            cols["battery_charge_c"].append(bat.usable_charge_c)
-            cols["battery_r"].append(bat.resistance_ohm)
-            cols["battery_mass_kg"].append(bat.mass_kg)
-            cols["battery_max_current_a"].append(bat.max_current_a)
-        arr = {k: np.array(v, dtype=float) for k, v in cols.items()}
-        return cls(ids=df["id"].to_numpy(dtype=np.int64), rho=float(rho),
-                   kv_rpm_per_v=df["kv_rad_per_s_per_v"].to_numpy(dtype=float) * 30.0 / math.pi,
-                   diameter_in=df["prop_diameter_m"].to_numpy(dtype=float) / 0.0254,
-                   pitch_in=df["prop_pitch_m"].to_numpy(dtype=float) / 0.0254, table=df, **arr)
-
-    @classmethod
-    def for_study(cls, study: Study) -> "GroupTable":
-        path = study.catalogue_path()
-        df = default_groups() if path == "default" else load_catalog(path, "groups")
-        return cls.from_frame(df, study.air_density_kg_per_m3)
-
-    def index(self, ids, field: str = "catalogue.ids", file: str | None = None) -> np.ndarray:
-        """Row indices of catalogue IDs (InputError for an unknown ID)."""
-        pos = {int(v): i for i, v in enumerate(self.ids)}
-        out = []
-        for v in np.atleast_1d(ids):
-            if int(v) not in pos:
-                raise InputError(f"no group with this ID in the catalogue ({len(self.ids)} rows, IDs "
-                                 f"{int(self.ids.min())}..{int(self.ids.max())})", file=file, field=field,
-                                 value=int(v))
-            out.append(pos[int(v)])
-        return np.array(out, dtype=np.int64)
-
-    def row(self, gid: int):
-        return self.table.iloc[int(self.index([gid])[0])]
+SCREEN_REASONS = ("mass", "size", "overlap", "trim", "hover_throttle", "hover_chain", "thrust_to_weight",
+                  "motor_current", "esc_current", "battery_current", "tip_mach", "endurance", "failure")
+#: reasons found after the screening (they need a DOC)
+DOC_REASONS = ("doc",)
+#: speed of sound for the tip Mach number, m/s (ISA sea level, 15 degC)
+SPEED_OF_SOUND_M_PER_S = 340.29
 
 
 # ----------------------------------------------------------------------------- geometry
@@ -468,8 +387,8 @@ def _reach_kernel(k, a_f, b_sigma, sigma_ss, t, D):
 class Screening:
     """Arrays (one element per design; ``(N, n)`` per rotor) from :func:`screen`."""
 
-    combos: np.ndarray            #: (N, n_d) catalogue row indices
-    ids: np.ndarray               #: (N, n_d) catalogue IDs
+    combos: np.ndarray            #: (N, n_dims) catalogue row indices (groups, then the battery with parts)
+    ids: np.ndarray               #: (N, n_dims) catalogue IDs
     mass_kg: np.ndarray
     arm_length_m: np.ndarray
     diameter_m: np.ndarray
@@ -486,6 +405,22 @@ class Screening:
     payload_kg: np.ndarray
     feasible: np.ndarray
     reason: np.ndarray            #: '' or the first failing check of SCREEN_REASONS
+    mass_breakdown: dict = None   #: frame, payload, avionics, propulsion, battery (each (N,), kg)
+    thrust_to_weight: np.ndarray = None     #: full-throttle thrust / weight
+    full_motor_current_a: np.ndarray = None  #: max motor (= ESC output) current at full throttle
+    full_battery_current_a: np.ndarray = None  #: max over packs of the full-throttle battery current
+    hover_battery_current_a: np.ndarray = None
+    battery_current_limit_a: np.ndarray = None  #: of the pack with the largest full-throttle load share
+    tip_mach: np.ndarray = None   #: full-throttle tip Mach number (largest rotor)
+    hover_power_w: np.ndarray = None    #: battery power at hover (U_b I_b summed over packs)
+    usable_energy_j: np.ndarray = None  #: usable nominal energy of all packs, J
+    battery_voltage_v: np.ndarray = None  #: (N, n) nominal voltage of each rotor's pack
+    n_packs: np.ndarray = None
+    acai: np.ndarray = None       #: ACAI at hover, N (only when the study needs it)
+    acai_worst_failure: np.ndarray = None  #: min over single-rotor failures
+    B_f: np.ndarray = None        #: (N, 4, n) effectiveness matrices (seed 002 eq. (17))
+    full_thrust_n: np.ndarray = None  #: (N, n) rotor thrusts at full throttle (the practical chain)
+    packs: dict = None            #: per pack (N, n_d): exists, voltage_v, capacity_c, mass_kg, max_current_a
 
     def __len__(self) -> int:
         return len(self.mass_kg)
@@ -498,9 +433,16 @@ class Screening:
             out[f] = xi1_bound(self.k[f], self.a_f[f], self.b_sigma[f], self.sigma_ss[f], t_r)
         return out
 
+    def metric(self, name: str) -> np.ndarray:
+        """A screening metric by its study name (``hover_endurance_min``, ``thrust_to_weight`` ...)."""
+        v = getattr(self, name, None)
+        if v is None:
+            raise KeyError(name)
+        return v
+
 
 def _arm_and_size(study: Study, radius_rot: np.ndarray):
-    """Arm length, vehicle diameter and the size check for (N, n) rotor radii."""
+    """Arm length, vehicle diameter, the size check and the overlap check for (N, n) rotor radii."""
     p1, _, r1 = _unit_geometry(study)
     outer = r1 > 0
     r_out = np.max(np.where(outer, radius_rot, 0.0), axis=1)
@@ -517,29 +459,117 @@ def _arm_and_size(study: Study, radius_rot: np.ndarray):
     ok = (arm > 0) & (diam <= study.max_diameter_m * (1 + 1e-12))
     # propellers of rotors at different horizontal positions must not overlap
     n = len(r1)
+    overlap_ok = np.ones(radius_rot.shape[0], dtype=bool)
     for i in range(n):
         for j in range(i + 1, n):
             dij = float(np.hypot(*(p1[i, :2] - p1[j, :2])))
             if dij < 1e-12:
                 continue            # a coaxial pair
-            ok &= arm * dij >= radius_rot[:, i] + radius_rot[:, j] + study.clearance_m
-    return arm, diam, ok
+            overlap_ok &= arm * dij >= radius_rot[:, i] + radius_rot[:, j] + study.clearance_m
+    return arm, diam, ok, overlap_ok
+
+
+def parts_inertia(study: Study, arm, hub_mass_kg, frame_kg) -> np.ndarray:
+    """Principal moments (N, 3) of the "parts" inertia model, about the geometric centre.
+
+    Each rotor's motor, propeller and ESC are a point mass at its hub (``hub_mass_kg``, (N, n));
+    the frame is ``n_arms`` slender rods of equal mass from the centre to the distinct hub
+    positions in the horizontal plane (``m L^2 / 3`` about the centre, as a ``[[parts]]`` rod
+    placed ``each_arm`` in a vehicle file, :func:`nrotor.model.vehicle.mass_properties`); battery,
+    payload and avionics are point masses at the centre.  The layouts are symmetric, so the centre
+    of mass is on the z axis; coaxial pairs are symmetric about the arm plane.
+    """
+    p1, _, _ = _unit_geometry(study)
+    pos = p1[None, :, :] * np.array([1.0, 1.0, 0.0])[None, None, :] * np.asarray(arm)[:, None, None]
+    pos[..., 2] = p1[None, :, 2]
+    x, y, z = pos[..., 0], pos[..., 1], pos[..., 2]
+    m = np.asarray(hub_mass_kg, dtype=float)
+    jxx = np.sum(m * (y * y + z * z), axis=1)
+    jyy = np.sum(m * (x * x + z * z), axis=1)
+    jzz = np.sum(m * (x * x + y * y), axis=1)
+    arms = []
+    for q in p1:
+        h = np.array([q[0], q[1]])
+        if np.hypot(*h) > 1e-9 and not any(np.allclose(h, a, atol=1e-9) for a in arms):
+            arms.append(h)
+    if arms:
+        a = np.array(arms)                                   # unit-arm end points (n_arms, 2)
+        mr = np.asarray(frame_kg, dtype=float) / len(arms)
+        L = np.asarray(arm, dtype=float)
+        jxx = jxx + mr / 3.0 * L * L * np.sum(a[:, 1] ** 2)
+        jyy = jyy + mr / 3.0 * L * L * np.sum(a[:, 0] ** 2)
+        jzz = jzz + mr / 3.0 * L * L * np.sum(a[:, 0] ** 2 + a[:, 1] ** 2)
+    return np.stack([jxx, jyy, jzz], axis=1)
+
+
+def _packs(study: Study, g: GroupTable, combos: np.ndarray):
+    """Battery packs of each design: which pack feeds each group, and each pack's catalogue entry.
+
+    With part catalogues there is one pack (the design's battery).  With a group sheet, groups at
+    the same voltage share one pack (the entry of the lowest-numbered of them); groups at different
+    voltages get separate packs.  Returns ``leader`` (N, n_d), the pack (a group index) of each
+    group, and a dict of per-pack entry arrays (N, n_d), meaningful where ``exists``.
+    """
+    nd = study.n_groups
+    gc = combos[:, :nd]
+    N = combos.shape[0]
+    if study.uses_parts:
+        bt = g.batteries
+        br = combos[:, nd]
+        leader = np.zeros((N, nd), dtype=np.int64)
+        ent = {}
+        for k, arr in (("u_b", bt.voltage_v), ("q_use", bt.usable_charge_c), ("q", bt.capacity_c),
+                       ("r_b", bt.resistance_ohm), ("i_max", bt.max_current_a), ("mass", bt.mass_kg)):
+            a = np.full((N, nd), np.nan)
+            a[:, 0] = arr[br]
+            ent[k] = a
+        exists = np.zeros((N, nd), dtype=bool)
+        exists[:, 0] = True
+        return leader, exists, ent
+    volt = g.u_b[gc]
+    leader = np.tile(np.arange(nd), (N, 1))
+    for j in range(nd):
+        for i in range(j - 1, -1, -1):
+            same = volt[:, i] == volt[:, j]
+            leader[:, j] = np.where(same, i, leader[:, j])
+    exists = np.stack([np.any(leader == p, axis=1) for p in range(nd)], axis=1)
+    ent = {"u_b": volt, "q_use": g.battery_charge_c[gc], "q": g.battery_capacity_c[gc],
+           "r_b": g.battery_r[gc], "i_max": g.battery_max_current_a[gc], "mass": g.battery_mass_kg[gc]}
+    return leader, exists, ent
 
 
 def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
-           trim: str | None = None) -> Screening:
-    """Algorithm 1 steps 3-5 and the feasibility checks for many designs (vectorised).
+           trim: str | None = None, acai: bool | None = None) -> Screening:
+    """Algorithm 1 steps 3-5, the closed mass budget and the feasibility checks, vectorised.
+
+    **Mass budget** (seed 002 Algorithm 1 step 5, "obtain the mass m_a of the multicopter based
+    on gamma_i", closed): take-off mass = frame + payload + avionics + every rotor's motor,
+    propeller and ESC + the battery pack(s).  With target masses the battery gets what the budget
+    leaves (a design whose other parts reach the target fails with reason ``"mass"``) and is the
+    catalogue pack scaled to that mass: energy, capacity and current rating scale with the mass
+    (same cells in series, more or fewer in parallel), the internal resistance inversely; or its
+    energy is ``battery_specific_energy_wh_per_kg`` x mass.  Several packs (groups at different
+    voltages) share the budget in proportion to their hover power, so that they run flat together.
+    With ``from_parts`` the mass is the sum, each pack its catalogue entry.
+
+    **Checks** in the order of :data:`SCREEN_REASONS`; the first failing one is the design's
+    ``reason``.  Currents are checked where the study asks (``"hover"`` or ``"full_throttle"``):
+    motor current against the motor's limit, the same current against the ESC's, the pack's
+    current against its C-rate limit.
 
     Parameters
     ----------
     study : Study
     groups : GroupTable
-    combos : int array (N, n_d)
-        Catalogue row indices (not IDs) of each design's propulsor groups.
+    combos : int array (N, n_dims)
+        Catalogue row indices (not IDs): one option per propulsor group, then (with part
+        catalogues) the battery row.
     mass_kg : float or array (N,), optional
         Target mass; required unless the study computes the mass from parts.
     trim : str, optional
         Hover trim (default: the study's).
+    acai : bool, optional
+        Compute the ACAI and the worst single-failure ACAI (default: when the study needs them).
 
     Returns
     -------
@@ -548,29 +578,50 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     trim = trim or study.trim
     combos = np.atleast_2d(np.asarray(combos, dtype=np.int64))
     N = combos.shape[0]
+    nd = study.n_groups
     rg = np.array(study.rotor_groups)
+    n = len(rg)
     idx = combos[:, rg]                                     # (N, n) catalogue row per rotor
     g = groups
     c_t, c_m, k_e, r_m = g.c_t[idx], g.c_m[idx], g.k_e[idx], g.r_m[idx]
-    jrot, u_b, radius = g.inertia[idx], g.u_b[idx], g.radius_m[idx]
+    i0, r_e = g.i0[idx], g.esc_r[idx]
+    jrot, radius = g.inertia[idx], g.radius_m[idx]
+    leader, exists, ent = _packs(study, g, combos)
+    pack_of_rotor = leader[:, rg]                           # (N, n)
+    u_b = np.take_along_axis(ent["u_b"], pack_of_rotor, axis=1)
+
+    # mass budget -----------------------------------------------------------------------------
+    hub_mass = g.propulsor_mass_kg[idx]
+    propulsion = hub_mass.sum(axis=1)
+    entry_battery = np.where(exists, ent["mass"], 0.0).sum(axis=1)
     if study.from_parts:
-        mass = (study.frame_kg + study.payload_kg + g.propulsor_mass_kg[idx].sum(axis=1)
-                + g.battery_mass_kg[combos].sum(axis=1))
+        mass = (study.frame_kg + study.payload_kg + study.avionics_kg + propulsion + entry_battery) / \
+            (1.0 - study.avionics_fraction)
+        frame = np.full(N, study.frame_kg)
+        battery_mass = entry_battery
+        mass_ok = np.ones(N, dtype=bool) if study.max_mass_kg is None else mass <= study.max_mass_kg
     else:
         if mass_kg is None:
             raise InputError("a target mass is needed (the study has no from_parts)", field="mass_kg")
         mass = np.broadcast_to(np.asarray(mass_kg, dtype=float), (N,)).copy()
+        frame = study.frame_kg + study.frame_fraction * mass
+        battery_mass = mass - frame - study.payload_kg - (study.avionics_kg + study.avionics_fraction * mass) \
+            - propulsion
+        mass_ok = battery_mass > 0
+    avionics = study.avionics_kg + study.avionics_fraction * mass
     weight = mass * G0
-    arm, diam, size_ok = _arm_and_size(study, radius)
+    arm, diam, size_ok, overlap_ok = _arm_and_size(study, radius)
     if study.inertia_model == "disk":
         jxx = mass * diam ** 2 / 16.0
         inertia = np.stack([jxx, jxx, 2.0 * jxx], axis=1)
+    elif study.inertia_model == "parts":
+        inertia = parts_inertia(study, arm, hub_mass, frame)
+        inertia = np.maximum(inertia, 1e-12)       # a design with no mass off the axis (never real)
     else:
         inertia = np.broadcast_to(np.array(study.inertia_kg_m2), (N, 3)).copy()
 
     # B_f (seed 002 eq. (17)) for every design: the rotors of the unit layout with the arms scaled
     p1, spins, _ = _unit_geometry(study)
-    n = len(rg)
     pos = np.empty((N, n, 3))        # the unit layout's x, y scaled by the arm; z (coaxial spacing) not
     pos[..., 0] = arm[:, None] * p1[None, :, 0]
     pos[..., 1] = arm[:, None] * p1[None, :, 1]
@@ -588,56 +639,146 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     sigma, a_f, b_s = lin.throttle, lin.a_f, lin.b_sigma
     kmat = np.transpose(input_map(Bf, mass, inertia), (0, 2, 1))   # (N, n, 4)
 
-    # hover chain per group (each group has its own battery pack, ``docs/optimization.md``)
-    _, i_m, _, u_out = motor_point_at_speed(lin.omega_rad_per_s, c_m, k_e, g.i0[idx], r_m, g.esc_r[idx])
-    nd = study.n_groups
+    # hover current chain, packs ---------------------------------------------------------------
+    _, i_m, _, u_out = motor_point_at_speed(lin.omega_rad_per_s, c_m, k_e, i0, r_m, r_e)
+    esc_power = u_out * i_m
+    on = [pack_of_rotor == p for p in range(nd)]
+    pack_power = np.stack([np.sum(np.where(on[p], esc_power, 0.0), axis=1) for p in range(nd)], axis=1)
+    q_use, r_b, i_max = ent["q_use"].copy(), ent["r_b"].copy(), ent["i_max"].copy()
+    if not study.from_parts:
+        # the budget's battery, split over the packs in proportion to their hover power
+        with np.errstate(invalid="ignore", divide="ignore"):
+            share = np.where(exists, pack_power, 0.0) / np.sum(np.where(exists, pack_power, 0.0), axis=1,
+                                                               keepdims=True)
+            m_p = np.maximum(battery_mass, 0.0)[:, None] * share
+            if study.battery_specific_energy_j_per_kg is not None:
+                q_new = study.battery_specific_energy_j_per_kg * m_p / ent["u_b"]
+            else:
+                q_new = ent["q"] * m_p / ent["mass"]
+            scale = q_new / ent["q"]
+            q_use = ent["q_use"] * scale
+            r_b = ent["r_b"] / scale
+            i_max = ent["i_max"] * scale
+    if not study.from_parts:
+        pack_mass, pack_q = m_p, ent["q"] * scale
+    else:
+        pack_mass, pack_q = ent["mass"], ent["q"]
+    packs = {"exists": exists, "voltage_v": ent["u_b"], "capacity_c": pack_q, "mass_kg": pack_mass,
+             "max_current_a": i_max}
     endurance = np.full(N, np.inf)
     chain = np.zeros(N)
     chain_ok = np.ones(N, dtype=bool)
-    batt_ok = np.ones(N, dtype=bool)
-    lift_lim = np.zeros(N)
-    for gi in range(nd):
-        sel = rg == gi
-        gidx = combos[:, gi]
+    hover_ib = np.zeros(N)
+    batt_hover_ok = np.ones(N, dtype=bool)
+    batt_full_ok = np.ones(N, dtype=bool)
+    full_ib = np.zeros(N)
+    ib_limit = np.full(N, np.inf)
+    full_thrust = np.zeros((N, n))
+    full_im = np.zeros((N, n))
+    lim_thrust = np.zeros(N)
+    hover_power = np.zeros(N)
+    energy = np.zeros(N)
+    for p in range(nd):
+        ex = exists[:, p]
+        if not np.any(ex):
+            continue
+        onp = on[p]
+        ub_p, rb_p = ent["u_b"][:, p], np.nan_to_num(r_b[:, p], nan=0.0, posinf=1e300)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            sig_p, _, i_b, _, ok = supply_point(np.where(onp, u_out, 0.0), np.where(onp, i_m, 0.0), ub_p,
+                                                rb_p, 0.0, True)
+            thr = np.max(np.where(onp, sig_p, 0.0), axis=1)
+            endurance = np.where(ex, np.minimum(endurance, np.where(ok, endurance_s(q_use[:, p], i_b) / 60.0,
+                                                                   np.nan)), endurance)
+            full = throttle_point(1.0, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, on=onp)
+            part = throttle_point(study.throttle_limit, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, on=onp)
+        chain = np.where(ex, np.maximum(chain, np.where(ok, thr, np.inf)), chain)
+        chain_ok &= ~ex | (ok & (thr <= 1.0))
+        hover_ib = np.where(ex, np.maximum(hover_ib, np.where(ok, i_b, np.inf)), hover_ib)
+        batt_hover_ok &= ~ex | (ok & (i_b <= i_max[:, p]))
+        batt_full_ok &= ~ex | (full["i_b"] <= i_max[:, p])
         with np.errstate(invalid="ignore", divide="ignore"):
-            sig_g, _, i_b, u_e, ok = supply_point(u_out[:, sel], i_m[:, sel], g.u_b[gidx], g.battery_r[gidx],
-                                                  0.0, True)
-            thr = np.max(sig_g, axis=1)
-            endurance = np.minimum(endurance, np.where(ok, endurance_s(g.battery_charge_c[gidx], i_b) / 60.0,
-                                                       np.nan))
-        chain = np.maximum(chain, np.where(ok, thr, np.inf))
-        chain_ok &= ok & (thr <= 1.0)
-        batt_ok &= ok & (i_b <= g.battery_max_current_a[gidx])
-        lim = uniform_throttle_point(study.throttle_limit, int(sel.sum()), g.c_t[gidx], g.c_m[gidx],
-                                     g.k_e[gidx], g.i0[gidx], g.r_m[gidx], g.esc_r[gidx], g.u_b[gidx],
-                                     g.battery_r[gidx])
-        lift_lim += sel.sum() * lim["thrust"]
-    payload = (lift_lim - weight) / G0
+            worse = ex & (full["i_b"] / i_max[:, p] > np.where(np.isfinite(ib_limit), full_ib / ib_limit, -1.0))
+        full_ib = np.where(worse, full["i_b"], full_ib)
+        ib_limit = np.where(worse, i_max[:, p], ib_limit)
+        full_thrust = np.where(onp, full["thrust"], full_thrust)
+        full_im = np.where(onp, full["i_m"], full_im)
+        lim_thrust += np.where(ex, np.sum(part["thrust"], axis=1), 0.0)
+        hover_power += np.where(ex, ub_p * np.where(ok, i_b, np.nan), 0.0)
+        energy += np.where(ex, q_use[:, p] * ub_p, 0.0)
+    payload = (lim_thrust - weight) / G0
+    t2w = np.sum(full_thrust, axis=1) / weight
     hover_throttle = np.where(trim_ok, np.max(sigma, axis=1), np.nan)
     current = np.where(trim_ok, np.max(i_m, axis=1), np.nan)
+    tip = np.max(np.sqrt(np.maximum(full_thrust, 0.0) / c_t) * radius, axis=1) / SPEED_OF_SOUND_M_PER_S
+    motor_lim = g.motor_max_current_a[idx]
+    esc_lim = g.esc_max_current_a[idx] if g.esc_max_current_a is not None else np.full((N, n), np.inf)
+    esc_lim = np.nan_to_num(esc_lim, nan=np.inf)
 
-    checks = [
-        ("size", size_ok),
-        ("trim", trim_ok),
-        ("hover_throttle", trim_ok & (np.nan_to_num(hover_throttle, nan=np.inf) <= study.max_hover_throttle)),
-        ("hover_chain", chain_ok),
-        ("motor_current", ~np.full(N, study.motor_current) |
-         np.all(i_m <= g.motor_max_current_a[idx], axis=1)),
-        ("battery_current", ~np.full(N, study.battery_current) | batt_ok),
-        ("endurance", np.full(N, True) if study.min_hover_endurance_min is None else
-         np.nan_to_num(endurance, nan=-1.0) >= study.min_hover_endurance_min),
-    ]
+    def current_check(mode, hover_ok, full_ok):
+        if mode == "none":
+            return np.ones(N, dtype=bool)
+        return hover_ok if mode == "hover" else full_ok
+
+    want_acai = study.survive_rotor_failure or any(
+        o in ("acai", "acai_worst_failure") for o in (study.primary,) + tuple(study.pareto)) if acai is None \
+        else acai
+    acai_v = worst = None
+    fail_ok = np.ones(N, dtype=bool)
+    if want_acai:
+        from ..controllability.acai import acai_batch, acai_failures
+        G = np.zeros((N, 4))
+        G[:, 0] = weight
+        with np.errstate(invalid="ignore"):
+            acai_v = acai_batch(Bf, np.zeros((N, n)), full_thrust, G)
+            worst = acai_failures(Bf, np.zeros((N, n)), full_thrust, G).worst
+        if study.survive_rotor_failure:
+            fail_ok = worst >= 0.0
+    with np.errstate(invalid="ignore"):
+        checks = [
+            ("mass", mass_ok),
+            ("size", size_ok),
+            ("overlap", overlap_ok),
+            ("trim", trim_ok),
+            ("hover_throttle", trim_ok & (np.nan_to_num(hover_throttle, nan=np.inf) <= study.max_hover_throttle)),
+            ("hover_chain", chain_ok),
+            ("thrust_to_weight", np.ones(N, dtype=bool) if study.min_thrust_to_weight is None else
+             t2w >= study.min_thrust_to_weight),
+            ("motor_current", current_check(study.motor_current, np.all(i_m <= motor_lim, axis=1),
+                                            np.all(full_im <= motor_lim, axis=1))),
+            ("esc_current", current_check(study.esc_current, np.all(i_m <= esc_lim, axis=1),
+                                          np.all(full_im <= esc_lim, axis=1))),
+            ("battery_current", current_check(study.battery_current, batt_hover_ok, batt_full_ok)),
+            ("tip_mach", np.ones(N, dtype=bool) if study.max_tip_mach is None else tip <= study.max_tip_mach),
+            ("endurance", np.full(N, True) if study.min_hover_endurance_min is None else
+             np.nan_to_num(endurance, nan=-1.0) >= study.min_hover_endurance_min),
+            ("failure", fail_ok),
+        ]
     feasible = np.ones(N, dtype=bool)
     reason = np.full(N, "", dtype=object)
     for name, ok in checks:
         newly = feasible & ~ok
         reason[newly] = name
         feasible &= ok
-    return Screening(combos=combos, ids=g.ids[combos], mass_kg=mass, arm_length_m=arm, diameter_m=diam,
-                     inertia_kg_m2=inertia, thrust_n=f, sigma_ss=sigma, a_f=a_f, b_sigma=b_s, k=kmat,
-                     hover_throttle=hover_throttle, chain_throttle=chain, hover_current_a=current,
-                     hover_endurance_min=endurance, payload_kg=payload, feasible=feasible,
-                     reason=reason)
+    breakdown = {"frame": frame, "payload": np.full(N, study.payload_kg), "avionics": avionics,
+                 "propulsion": propulsion, "battery": battery_mass}
+    return Screening(combos=combos, ids=_ids(study, g, combos), mass_kg=mass, arm_length_m=arm,
+                     diameter_m=diam, inertia_kg_m2=inertia, thrust_n=f, sigma_ss=sigma, a_f=a_f, b_sigma=b_s,
+                     k=kmat, hover_throttle=hover_throttle, chain_throttle=chain, hover_current_a=current,
+                     hover_endurance_min=endurance, payload_kg=payload, feasible=feasible, reason=reason,
+                     mass_breakdown=breakdown, thrust_to_weight=t2w, full_motor_current_a=np.max(full_im, axis=1),
+                     full_battery_current_a=full_ib, hover_battery_current_a=hover_ib,
+                     battery_current_limit_a=ib_limit, tip_mach=tip, hover_power_w=hover_power,
+                     usable_energy_j=energy, battery_voltage_v=u_b, n_packs=exists.sum(axis=1),
+                     acai=acai_v, acai_worst_failure=worst, B_f=Bf, full_thrust_n=full_thrust, packs=packs)
+
+
+def _ids(study: Study, g: GroupTable, combos: np.ndarray) -> np.ndarray:
+    nd = study.n_groups
+    out = g.ids[combos[:, :nd]]
+    if study.uses_parts:
+        out = np.concatenate([out, g.batteries.ids[combos[:, nd:nd + 1]]], axis=1)
+    return out
 
 
 # ----------------------------------------------------------------------------- one design
@@ -663,29 +804,62 @@ class DesignEvaluation:
         return json_safe(self.__dict__)
 
 
+def design_rows(study: Study, groups: GroupTable, ids: Sequence[int], field: str = "design") -> np.ndarray:
+    """Catalogue row indices of a design given by IDs (one per group, then the battery with parts)."""
+    ids = [int(v) for v in ids]
+    nd = study.n_groups
+    if len(ids) != study.n_dims:
+        raise InputError(f"a design is {nd} group ID(s)" + (" and one battery ID" if study.uses_parts else ""),
+                         field=field, value=ids)
+    rows = list(groups.index(ids[:nd], field=field))
+    if study.uses_parts:
+        b = ids[nd]
+        if not 1 <= b <= len(groups.batteries):
+            raise InputError(f"no battery with this ID ({len(groups.batteries)} packs, IDs 1..."
+                             f"{len(groups.batteries)})", field=field, value=b)
+        rows.append(b - 1)
+    return np.array(rows, dtype=np.int64)
+
+
 def design_model(study: Study, groups: GroupTable, ids: Sequence[int], mass_kg: float | None = None,
                  arm_length_m: float | None = None, inertia_kg_m2=None, trim: str | None = None):
-    """Seed 002 eqs. (20)-(22) of one design through the per-design objects.
+    """Seed 002 eqs. (20)-(22) of one design.
 
-    Returns ``(model, vehicle, f_ss, B_f, propulsors)``; raises ``InputError`` when the
-    design cannot hover (no trim, throttle above 1).
+    With a group sheet the model is built through the per-design objects (a cross-check of the
+    screening arrays, equal to rounding: tested); with part catalogues from the screening arrays of
+    the design.  Returns ``(model, vehicle, f_ss, B_f, sc)`` with ``sc`` the design's
+    :class:`Screening`; raises ``InputError`` when the design cannot hover (no trim, throttle above 1).
     """
     from ..model.allocation import effectiveness_matrix
     from ..model.linear import seed002_model
     from ..model.trim import hover_trim
     from ..model.vehicle import Vehicle
     trim = trim or study.trim
-    rows = groups.index(list(ids), field="design")
-    sc = screen(study, groups, rows[None, :], mass_kg)
+    rows = design_rows(study, groups, ids)
+    sc = screen(study, groups, rows[None, :], mass_kg, trim=trim, acai=False)
     arm = float(sc.arm_length_m[0]) if arm_length_m is None else float(arm_length_m)
     mass = float(sc.mass_kg[0])
     inertia = sc.inertia_kg_m2[0] if inertia_kg_m2 is None else np.asarray(inertia_kg_m2, dtype=float)
+    veh = Vehicle.from_rotors(layout_rotors(study, arm), mass, inertia, layout=study.layout)
+    if study.uses_parts:
+        if arm_length_m is not None or inertia_kg_m2 is not None:
+            raise InputError("arm length and inertia follow the parts of a part-catalogue study",
+                             field="design")
+        if not bool(sc.reason[0] != "trim") or not np.all(np.isfinite(sc.sigma_ss[0])):
+            raise InputError("cannot hover: no hover trim", field="design", value=list(map(int, ids)))
+        sigma = sc.sigma_ss[0]
+        if np.any(sigma > 1.0):
+            raise InputError(f"cannot hover: the seed 002 propulsor (A2) needs throttle {sigma.max():.4f} > 1",
+                             field="design", value=list(map(int, ids)))
+        B_f = sc.B_f[0]
+        f = sc.thrust_n[0]
+        model = seed002_model(B_f, mass, inertia, sc.a_f[0], sc.b_sigma[0], sigma)
+        return model, veh, f, B_f, sc
     rho = groups.rho
     props = []
     for gi in study.rotor_groups:
-        c = group_components(groups.table.iloc[int(rows[gi])])
+        c = group_components(groups.table.iloc[int(rows[gi])], model=study.propeller_model)
         props.append(Propulsor(c["propeller"], c["motor"], c["esc"], battery_voltage_v=c["battery_voltage_v"]))
-    veh = Vehicle.from_rotors(layout_rotors(study, arm), mass, inertia, layout=study.layout)
     k_mu = [float(np.asarray(p.propeller.coefficients(0.0, rho)[1]) /
                   np.asarray(p.propeller.coefficients(0.0, rho)[0])) for p in props]
     B_f = effectiveness_matrix(veh, k_mu)
@@ -699,7 +873,7 @@ def design_model(study: Study, groups: GroupTable, ids: Sequence[int], mass_kg: 
                          field="design", value=list(map(int, ids)))
     model = seed002_model(B_f, mass, inertia, [float(l.a_f) for l in lins], [float(l.b_sigma) for l in lins],
                           sigma)
-    return model, veh, f, B_f, props
+    return model, veh, f, B_f, sc
 
 
 #: deterministic certification settings (no wall-clock budget: results must not depend on load)
@@ -710,29 +884,44 @@ def evaluate_design(context: dict, payload: dict) -> dict:
     """The engine's task: DOC (and optionally its certified lower bound) of one design.
 
     ``context = {"study": Study, "groups": GroupTable}``; ``payload = {"ids", "mass_kg",
-    "t_r", "certify", "bound", "trim" (optional), "acai" (optional)}``.  The reported DOC is
-    ``min(value, bound)``: both are upper bounds of the true DOC (``bound`` is the
-    :func:`xi1_bound` of the screening), and the smaller one is nearer to it.
+    "t_r", "certify", "bound", "trim" (optional), "acai" (optional), "scaled" (optional)}``.
+    The reported DOC is ``min(value, bound)``: both are upper bounds of the true DOC (``bound`` is
+    the :func:`xi1_bound` of the screening), and the smaller one is nearer to it.  With
+    ``scaled`` the DOC is that of the state-scaled model (``doc_scaled``: every state divided by
+    the study's reference deviation, thrusts by their hover value;
+    :func:`nrotor.controllability.scaling.scale_system`) and the limiting direction is described
+    in words.
     """
     from ..controllability import acai
     from ..controllability import doc
     study, groups = context["study"], context["groups"]
     trim = payload.get("trim") or study.trim
-    model, veh, f, B_f, props = design_model(study, groups, payload["ids"], payload.get("mass_kg"),
-                                             trim=trim)
+    model, veh, f, B_f, sc = design_model(study, groups, payload["ids"], payload.get("mass_kg"), trim=trim)
     t_r = float(payload["t_r"])
     opts = dict(CERTIFY_OPTIONS) if payload.get("certify") else {"certify": False}
     if study.steps is not None:
         opts = {}
-    r = doc(model.A, model.B, model.u_min, model.u_max, t_r, steps=study.steps, **opts)
+    from ..controllability.scaling import describe_direction, reference_deviations, scale_system, state_labels
+    pz, ang, vel, rate = study.reference_deviations
+    ref = reference_deviations(len(f), f, position_m=pz, angle_rad=ang, velocity_m_per_s=vel,
+                               rate_rad_per_s=rate)
+    A, B = model.A, model.B
+    scaled = bool(payload.get("scaled"))
+    if scaled:
+        A, B = scale_system(A, B, ref)
+    r = doc(A, B, model.u_min, model.u_max, t_r, steps=study.steps, **opts)
     bound = float(payload.get("bound", math.inf))
     value = min(float(r.value), bound)
     lower = min(float(r.lower), value) if (payload.get("certify") or study.steps is not None) else 0.0
     out = {"doc": value, "doc_engine": float(r.value), "doc_lower": lower, "bound": bound,
            "method": r.method, "direction": [float(x) for x in r.direction],
-           "reach_direction": r.diagnostics.get("reach_direction")}
+           "reach_direction": None if scaled else r.diagnostics.get("reach_direction")}
+    # the nearest unrecoverable deviation in words, in reference units either way
+    words = describe_direction(np.asarray(r.direction, dtype=float), state_labels(len(f)),
+                               ref=None if scaled else ref)
+    out["direction_words"] = words.phrase
     if payload.get("acai"):
-        t_max = np.array([float(p.thrust_at_throttle(1.0, groups.rho)) for p in props])
+        t_max = sc.full_thrust_n[0]          # the practical chain at full throttle, as the screening
         out["acai"] = float(acai(B_f, 0.0, t_max, [float(np.sum(f)), 0.0, 0.0, 0.0]))
     out["sigma_ss"] = [float(x) for x in model.u_min * -1.0]
     return out

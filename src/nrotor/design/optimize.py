@@ -83,7 +83,7 @@ def study_key(study: Study, groups: GroupTable) -> str:
     """Fingerprint of the study and its catalogue (a store belongs to exactly one)."""
     from .evaluate_design import CERTIFY_OPTIONS
     h = hashlib.sha256(study.fingerprint().encode())
-    h.update(groups.table.to_csv(index=False).encode())
+    h.update(groups.fingerprint_text().encode())
     h.update(repr(sorted(CERTIFY_OPTIONS.items())).encode())      # the lower bounds depend on them
     return h.hexdigest()[:20]
 
@@ -120,6 +120,7 @@ class ScenarioResult:
         d = {k: getattr(self, k) for k in ("mass_kg", "t_r", "n_designs", "n_feasible", "screen_reasons",
                                            "n_evaluated", "n_pruned", "n_certified", "winner", "top",
                                            "front")}
+        d["rejected"] = dict(self.screen_reasons)
         if all_rows:
             d["rows"] = self.rows
         return _json(d)
@@ -148,24 +149,55 @@ class StudyResult:
 
     def table(self) -> str:
         """The ranked tables as text (what ``nrotor optimize`` prints)."""
-        lines = [f"study {self.study.name}: {self.stats.get('designs', 0)} designs, "
-                 f"{self.stats.get('feasible', 0)} feasible, {self.stats.get('doc_evaluations', 0)} DOC "
-                 f"evaluations, {self.stats.get('pruned', 0)} pruned by bounds"]
-        nd = self.study.n_groups
-        head = "  rank  " + "  ".join(f"id_{g + 1:<3d}" for g in range(nd)) + \
-            "       DOC      lower   hover_min  payload_kg  feasible"
+        st = self.study
+        lines = [f"study {st.name}: {self.stats.get('designs', 0)} designs, "
+                 f"{self.stats.get('feasible', 0)} pass the screening, {self.stats.get('doc_evaluations', 0)} DOC "
+                 f"evaluations, {self.stats.get('pruned', 0)} pruned by bounds; ranked by {st.primary}"]
         for s in self.scenarios:
             m = "from parts" if s.mass_kg is None else f"{s.mass_kg:g} kg"
             lines.append("")
-            lines.append(f"mass {m}, t_r = {s.t_r:g} s: {s.n_feasible}/{s.n_designs} pass the screening, "
-                         f"{s.n_evaluated} evaluated, {s.n_pruned} pruned")
-            lines.append(head)
+            lines.append(f"mass {m}, t_r = {s.t_r:g} s: {s.n_feasible}/{s.n_designs} feasible, "
+                         f"{s.n_evaluated} DOC evaluated, {s.n_pruned} not evaluated (bounds or rank)")
+            if s.screen_reasons:
+                lines.append("  rejected: " + ", ".join(f"{k} {v}" for k, v in
+                                                         sorted(s.screen_reasons.items(), key=lambda kv: -kv[1])))
+            if not s.top:
+                lines.append("  no design passes" + (" (see the rejection counts above)" if s.screen_reasons
+                                                     else ""))
+                continue
+            lines.append("  rank  design" + " " * 46 + "   DOC     DOC_sc  hover_min  T/W   mass_kg  batt_kg  feasible")
             for i, r in enumerate(s.top):
-                ids = "  ".join(f"{v:<6d}" for v in r["ids"])
-                lines.append(f"  {i + 1:>4d}  {ids}  {r['doc']:10.4g} {r.get('doc_lower', 0.0) or 0.0:10.4g}"
-                             f"  {r['hover_endurance_min']:9.2f}  {r['payload_kg']:10.2f}  "
+                lines.append(f"  {i + 1:>4d}  {_design_label(r)[:50]:<50s}  {_fmt(r['doc']):>8s} "
+                             f"{_fmt(r['doc_scaled']):>8s}  {r['hover_endurance_min']:9.2f}  "
+                             f"{r['thrust_to_weight']:4.2f}  {r['mass_kg']:7.3f}  "
+                             f"{r['mass_breakdown_kg']['battery']:7.3f}  "
                              f"{'yes' if r['feasible'] else 'no (' + r['reason'] + ')'}")
+            w = s.winner
+            if w is not None:
+                lines.append("  winner: " + "; ".join(f"{p['kind']} {p['name']}" + (
+                    f" x{p['count']}" if p.get("count", 1) > 1 else "") for p in w["parts"]))
+                mb = w["mass_breakdown_kg"]
+                lines.append("          mass " + " + ".join(f"{k} {v:.3f}" for k, v in mb.items()) +
+                             f" = {w['mass_kg']:.3f} kg; hover {w['hover_endurance_min']:.1f} min at "
+                             f"{w['hover_power_w']:.0f} W, T/W {w['thrust_to_weight']:.2f}, full-throttle "
+                             f"current {w['full_throttle_motor_current_a']:.1f} A per motor, "
+                             f"{w['full_throttle_battery_current_a']:.1f} A from the pack "
+                             f"(limit {w['battery_current_limit_a']:.0f} A)")
+                if w.get("limiting_direction"):
+                    lines.append(f"          DOC limited by: {w['limiting_direction']}")
         return "\n".join(lines)
+
+
+def _fmt(v) -> str:
+    return "-" if v is None else f"{v:.4g}"
+
+
+def _design_label(r: dict) -> str:
+    """Short label of a design row: motor / propeller (/ battery) names, or the group IDs."""
+    names = [p["name"] for p in r.get("parts", []) if p["kind"] in ("motor", "propeller", "battery")]
+    if names and not names[0].startswith("group "):
+        return " / ".join(names)
+    return " + ".join(str(i) for i in r["ids"])
 
 
 def _json(obj):
@@ -186,13 +218,20 @@ class _Scenario:
     results: dict = field(default_factory=dict)     # cand position -> result dict
     certified: dict = field(default_factory=dict)   # cand position -> lower bound
     pruned_by_bound: int = 0
+    study: Any = None
+    study_groups: Any = None
+    kind: str = "doc"             # the DOC that ranks ("doc" or "doc_scaled"); "" for other objectives
+    extra: dict = field(default_factory=dict)       # cand position -> {"doc_scaled": ..} of the other DOC
+    rejected_doc: set = field(default_factory=set)  # cand positions failing min_doc / min_doc_scaled
 
 
 def _combos(study: Study, groups: GroupTable) -> np.ndarray:
+    """Catalogue rows of every design: one option per propulsor group (then the battery with parts)."""
     src = study.source
     if study.mode == "list":
-        rows = [groups.index(list(d), field="search.designs", file=src) for d in study.designs]
-        return np.array(rows, dtype=np.int64).reshape(len(rows), study.n_groups)
+        from .evaluate_design import design_rows
+        rows = [design_rows(study, groups, list(d), field="search.designs") for d in study.designs]
+        return np.array(rows, dtype=np.int64).reshape(len(rows), study.n_dims)
     per = []
     for g, ids in enumerate(study.group_ids):
         if ids:
@@ -200,7 +239,10 @@ def _combos(study: Study, groups: GroupTable) -> np.ndarray:
                                     else "catalogue.ids", file=src))
         else:
             per.append(np.arange(len(groups.ids)))
-    return np.array(list(itertools.product(*per)), dtype=np.int64).reshape(-1, study.n_groups)
+    if study.uses_parts:
+        per.append(np.arange(len(groups.batteries)))
+    grids = np.meshgrid(*per, indexing="ij")
+    return np.stack([x.ravel() for x in grids], axis=1).astype(np.int64).reshape(-1, study.n_dims)
 
 
 def run_study(study: Study | str | Path | dict, *, backend: Any = "local", store: str | Path | None = None,
@@ -264,20 +306,19 @@ def run_study(study: Study | str | Path | dict, *, backend: Any = "local", store
         screens = {m: screen(study, groups, combos, m) for m in masses}
         stats["screen_s"] = time.perf_counter() - t_s
         scen: list[_Scenario] = []
+        kind = study.primary if study.primary in ("doc", "doc_scaled") else ""
         for m in masses:
             sc = screens[m]
             if study.mode == "list":
-                cand = np.flatnonzero(sc.feasible | np.isin(sc.reason, ("endurance", "motor_current",
-                                                                       "battery_current")))
+                cand = np.flatnonzero(sc.feasible | np.isin(sc.reason, LIST_MODE_KEPT))
             else:
                 cand = np.flatnonzero(sc.feasible)
             for t_r in study.recovery_times_s:
                 ub = np.full(len(cand), np.inf)
-                if len(cand):
-                    from .evaluate_design import xi1_bound
-                    ub = xi1_bound(sc.k[cand], sc.a_f[cand], sc.b_sigma[cand], sc.sigma_ss[cand], t_r)
+                if len(cand) and kind:
+                    ub = _xi1(study, sc, cand, t_r, kind)
                 key = ("parts" if m is None else f"m{m:g}") + f":t{t_r:g}"
-                scen.append(_Scenario(key, m, t_r, sc, cand, ub))
+                scen.append(_Scenario(key, m, t_r, sc, cand, ub, kind=kind, study=study, study_groups=groups))
             stats["designs"] += len(sc)
             stats["feasible"] += int(sc.feasible.sum())
         stats["designs"] *= len(study.recovery_times_s)
@@ -285,8 +326,13 @@ def run_study(study: Study | str | Path | dict, *, backend: Any = "local", store
         if study.mode == "list":
             prune = False       # a short list of given designs: every one is evaluated and reported
             stats["prune"] = False
-        _branch_and_bound(study, scen, st, context, backend, workers, progress, chunk_size, prune, stats)
-        _pareto_phase(study, scen, st, context, backend, workers, progress, chunk_size, prune, stats)
+        if kind:
+            _doc_constraint_prefilter(study, scen)
+            _branch_and_bound(study, scen, st, context, backend, workers, progress, chunk_size, prune, stats)
+            _pareto_phase(study, scen, st, context, backend, workers, progress, chunk_size, prune, stats)
+            _other_doc(study, scen, st, context, backend, workers, progress, chunk_size, stats)
+        else:
+            _rank_by_metric(study, scen, st, context, backend, workers, progress, chunk_size, stats)
         results = [_scenario_result(study, s) for s in scen]
         stats["pruned"] = sum(r.n_pruned for r in results)
         sens = _sensitivity(study, results, st, context, backend, workers, progress, chunk_size, stats)
@@ -295,6 +341,39 @@ def run_study(study: Study | str | Path | dict, *, backend: Any = "local", store
     stats["total_s"] = time.perf_counter() - t0
     stats["designs_per_s"] = stats["feasible"] / stats["total_s"] if stats["total_s"] > 0 else float("nan")
     return StudyResult(study, results, sens, stats, None if tmpdir else str(store))
+
+
+#: reasons of a listed design that still get a DOC in mode "list" (the design can hover)
+LIST_MODE_KEPT = ("thrust_to_weight", "motor_current", "esc_current", "battery_current", "tip_mach",
+                  "endurance", "failure", "mass")
+
+
+def _xi_refs(study: Study) -> np.ndarray:
+    pz, ang, _, _ = study.reference_deviations
+    return np.array([pz, ang, ang, ang])
+
+
+def _xi1(study: Study, sc: Screening, cand: np.ndarray, t_r: float, kind: str) -> np.ndarray:
+    """The closed-form xi_1 upper bound of the candidates' DOC (raw or state-scaled)."""
+    from .evaluate_design import xi1_bound
+    k = sc.k[cand]
+    if kind == "doc_scaled":
+        k = k / _xi_refs(study)[None, None, :]      # x' = x / ref: the xi_1 rows of J^-1 B_f scale
+    return xi1_bound(k, sc.a_f[cand], sc.b_sigma[cand], sc.sigma_ss[cand], t_r)
+
+
+def _doc_limit(study: Study, kind: str):
+    return study.min_doc if kind == "doc" else study.min_doc_scaled
+
+
+def _doc_constraint_prefilter(study: Study, scen: list) -> None:
+    """A design whose DOC upper bound is below the study's minimum DOC fails without a DOC."""
+    for s in scen:
+        lim = _doc_limit(study, s.kind)
+        if lim is None or not len(s.cand):
+            continue
+        for p in np.flatnonzero(s.ub < lim):
+            s.rejected_doc.add(int(p))
 
 
 def _run(tasks, st, context, backend, workers, progress, chunk_size, stats, what):
@@ -312,16 +391,23 @@ def _run(tasks, st, context, backend, workers, progress, chunk_size, stats, what
     return {k: r for k, _, r in st.rows() if k in want}
 
 
-def _payload(s: _Scenario, pos: int, certify: bool, acai: bool = True, **extra) -> dict:
+def _payload(s: _Scenario, pos: int, certify: bool, acai: bool = True, kind: str | None = None, **extra) -> dict:
     i = int(s.cand[pos])
     p = {"ids": [int(v) for v in s.sc.ids[i]], "mass_kg": s.mass, "t_r": s.t_r, "certify": certify,
          "acai": acai}
+    if (kind or s.kind) == "doc_scaled":
+        p["scaled"] = True
     p.update(extra)
     return p
 
 
-def _task_key(s: _Scenario, pos: int, kind: str) -> str:
-    return f"{s.key}:{_ids_str(s.sc.ids[int(s.cand[pos])])}:{kind}"
+_KEY_PREFIX = {"doc": "", "doc_scaled": "s"}
+
+
+def _task_key(s: _Scenario, pos: int, kind: str, doc_kind: str | None = None) -> str:
+    """``kind`` is "doc" or "cert"; the scaled DOC's tasks are "sdoc" / "scert"."""
+    pre = _KEY_PREFIX[doc_kind or s.kind or "doc"]
+    return f"{s.key}:{_ids_str(s.sc.ids[int(s.cand[pos])])}:{pre}{kind}"
 
 
 def _threshold(s: _Scenario, k: int) -> float:
@@ -374,6 +460,9 @@ def _record(s: _Scenario, pos: int, res: dict, stats: dict, kind: str):
                          value=[int(v) for v in s.sc.ids[int(s.cand[pos])]])
     if kind == "doc":
         s.results[pos] = res
+        lim = _doc_limit(s.study, s.kind) if s.kind else None
+        if lim is not None and res["doc"] < lim:
+            s.rejected_doc.add(pos)
         if res["doc"] > s.ub[pos] * (1 + 1e-9):
             stats["bound_violations"] += 1
             stats["bound_violation_max"] = max(stats.get("bound_violation_max", 0.0), res["doc"] / s.ub[pos] - 1)
@@ -386,7 +475,8 @@ def _branch_and_bound(study, scen, st, context, backend, workers, progress, chun
     while True:
         tasks, meta = [], []
         # fewer scenarios still open -> larger batches for them (one engine start per round)
-        active = sum(1 for s in scen if np.any(s.ub[[p for p in range(len(s.cand)) if p not in s.results]]
+        active = sum(1 for s in scen if np.any(s.ub[[p for p in range(len(s.cand)) if p not in s.results
+                                                     and p not in s.rejected_doc]]
                                                >= (_threshold(s, k) if prune else -math.inf)))
         size = ROUND_SIZE * min(4, max(1, len(scen) // max(active, 1)))
         for s in scen:
@@ -394,6 +484,8 @@ def _branch_and_bound(study, scen, st, context, backend, workers, progress, chun
             done = np.zeros(len(s.cand), dtype=bool)
             if s.results:
                 done[np.fromiter(s.results.keys(), dtype=np.int64)] = True
+            if s.rejected_doc:
+                done[np.fromiter(s.rejected_doc, dtype=np.int64)] = True
             open_ = np.flatnonzero(~done & (s.ub >= thr))
             if prune:
                 order = np.lexsort((open_, -s.ub[open_]))      # largest bound first, ties by position
@@ -421,35 +513,57 @@ def _branch_and_bound(study, scen, st, context, backend, workers, progress, chun
                 _update_bounds(s, new_dirs.get(id(s), []), study, _threshold(s, k))
     for s in scen:
         thr = _threshold(s, k) if prune else -math.inf
-        s.pruned_by_bound = sum(1 for p in range(len(s.cand)) if p not in s.results and s.ub[p] < thr)
+        s.pruned_by_bound = sum(1 for p in range(len(s.cand)) if p not in s.results and s.ub[p] < thr
+                                and p not in s.rejected_doc)
+
+
+def _metric_array(study: Study, s: _Scenario, name: str):
+    """Screening values of a metric over the candidates (``None`` for a DOC or a metric not screened)."""
+    if name in ("doc", "doc_scaled"):
+        return None
+    v = getattr(s.sc, name, None)
+    return None if v is None else np.asarray(v)[s.cand]
+
+
+def _doc_value(s: _Scenario, p: int, name: str):
+    if name == s.kind and p in s.results:
+        return s.results[p]["doc"]
+    return s.extra.get(p, {}).get(name, np.nan)
 
 
 def _objective_values(study: Study, s: _Scenario, positions, use_bound: bool) -> np.ndarray:
     cols = []
     for name in study.pareto:
-        if name == "doc":
+        if name == s.kind:
             cols.append([s.ub[p] if use_bound else s.results[p]["doc"] for p in positions])
-        elif name == "acai":
-            cols.append([s.results[p].get("acai", np.nan) if p in s.results else np.inf for p in positions])
+        elif name in ("doc", "doc_scaled"):
+            cols.append([_doc_value(s, p, name) for p in positions])
         else:
-            arr = {"hover_endurance_min": s.sc.hover_endurance_min, "payload_kg": s.sc.payload_kg,
-                   "mass_kg": s.sc.mass_kg}[name]
-            cols.append([arr[int(s.cand[p])] for p in positions])
+            arr = _metric_array(study, s, name)
+            if arr is None:          # acai without a screening value: from the task
+                cols.append([s.results[p].get(name, np.nan) if p in s.results else np.inf for p in positions])
+            else:
+                cols.append([arr[p] for p in positions])
     return np.array(cols, dtype=float).T.reshape(len(positions), len(study.pareto))
 
 
 def _pareto_phase(study, scen, st, context, backend, workers, progress, chunk_size, prune, stats):
     """Evaluate every pruned design that no certified design dominates for sure."""
-    if not prune or any(o not in ("doc", "hover_endurance_min", "payload_kg", "mass_kg") for o in study.pareto):
-        return          # without a bound for an objective (acai) the front is over the evaluated designs
+    if not scen:
+        return
+    s0 = scen[0]
+    if not prune or s0.kind not in study.pareto or any(
+            o != s0.kind and _metric_array(study, s0, o) is None for o in study.pareto):
+        return          # without a bound for an objective the front is over the evaluated designs
     senses = [OBJECTIVE_SENSES[o] for o in study.pareto]
     sign = np.array([1.0 if x == "max" else -1.0 for x in senses])
-    doc_col = list(study.pareto).index("doc")
+    doc_col = list(study.pareto).index(s0.kind)
     for _ in range(50):
         tasks, meta = [], []
         for s in scen:
-            feas = [p for p in s.results if s.sc.feasible[int(s.cand[p])]]
-            open_ = [p for p in range(len(s.cand)) if p not in s.results and s.sc.feasible[int(s.cand[p])]]
+            feas = [p for p in s.results if s.sc.feasible[int(s.cand[p])] and p not in s.rejected_doc]
+            open_ = [p for p in range(len(s.cand)) if p not in s.results and s.sc.feasible[int(s.cand[p])]
+                     and p not in s.rejected_doc]
             if not open_ or not feas:
                 continue
             ev = _objective_values(study, s, feas, False)
@@ -480,38 +594,185 @@ def _pareto_phase(study, scen, st, context, backend, workers, progress, chunk_si
         _absorb(tasks, meta, out, study, stats)
 
 
+def _other_doc(study, scen, st, context, backend, workers, progress, chunk_size, stats):
+    """The DOC of the other kind (raw or scaled) where the study needs it, for the evaluated designs."""
+    for other in ("doc", "doc_scaled"):
+        need = other in study.pareto or _doc_limit(study, other) is not None
+        tasks, meta = [], []
+        for s in scen:
+            if not need or other == s.kind:
+                continue
+            for p in sorted(s.results):
+                if other in s.extra.get(p, {}):
+                    continue
+                tasks.append((_task_key(s, p, "doc", other), _payload(s, p, certify=False, acai=False,
+                                                                      kind=other)))
+                meta.append((s, p))
+        if not tasks:
+            continue
+        out = _run(tasks, st, context, backend, workers, progress, chunk_size, stats, "DOC")
+        lim = _doc_limit(study, other)
+        for (key, _), (s, p) in zip(tasks, meta):
+            res = out[key]
+            if "error" in res:
+                raise InputError(f"evaluation failed: {res['error']}", field="design",
+                                 value=[int(v) for v in s.sc.ids[int(s.cand[p])]])
+            stats["doc_evaluations"] += 1
+            s.extra.setdefault(p, {})[other] = res["doc"]
+            s.extra[p][other + "_direction_words"] = res.get("direction_words")
+            if lim is not None and res["doc"] < lim:
+                s.rejected_doc.add(p)
+
+
+def _rank_by_metric(study, scen, st, context, backend, workers, progress, chunk_size, stats):
+    """Rank by a screening metric; DOCs only where a DOC constraint or the table needs them.
+
+    The designs are taken best first.  With ``min_doc`` / ``min_doc_scaled`` each is checked in
+    turn: the closed-form upper bound rejects it without a DOC when the bound is below the minimum
+    (exact: the DOC cannot exceed it), otherwise its DOC is computed and compared (the reported
+    value, an upper bound within the certified gap).  The walk stops after ``top_k`` designs pass.
+    Without a DOC constraint the DOC (raw, and scaled where the Pareto objectives ask for it) of the
+    ``top_k`` best designs is computed for the table.
+    """
+    sense = OBJECTIVE_SENSES[study.primary]
+    k = study.top_k
+    lims = {kd: _doc_limit(study, kd) for kd in ("doc", "doc_scaled") if _doc_limit(study, kd) is not None}
+    kinds = list(lims) or ["doc"]
+    for s in scen:
+        s.kind = kinds[0]
+        if len(s.cand):
+            s.ub = _xi1(study, s.sc, s.cand, s.t_r, s.kind)
+    for s in scen:
+        vals = np.asarray(s.sc.metric(study.primary), dtype=float)[s.cand]
+        vals = np.nan_to_num(vals, nan=-np.inf if sense == "max" else np.inf)
+        s.extra["_order"] = list(np.lexsort((np.arange(len(s.cand)), -vals if sense == "max" else vals)))
+        s.extra["_next"] = 0
+    while True:
+        tasks, meta = [], []
+        for s in scen:
+            order = s.extra["_order"]
+            passed = sum(1 for p in s.results if p not in s.rejected_doc)
+            want = k - passed
+            while want > 0 and s.extra["_next"] < len(order):
+                batch = []
+                while len(batch) < max(want, 1) * 2 and s.extra["_next"] < len(order):
+                    p = int(order[s.extra["_next"]])
+                    s.extra["_next"] += 1
+                    if s.kind in lims and s.ub[p] < lims[s.kind]:
+                        s.rejected_doc.add(p)
+                        continue
+                    batch.append(p)
+                for p in batch:
+                    tasks.append((_task_key(s, p, "doc"), _payload(s, p, certify=False)))
+                    meta.append((s, p, "doc"))
+                break
+        if not tasks:
+            break
+        out = _run(tasks, st, context, backend, workers, progress, chunk_size, stats, "DOC")
+        _absorb(tasks, meta, out, study, stats)
+    _other_doc(study, scen, st, context, backend, workers, progress, chunk_size, stats)
+    for s in scen:
+        s.extra.pop("_order", None)
+        s.extra.pop("_next", None)
+
+
+def _parts(study: Study, s: _Scenario, i: int) -> list:
+    """Named parts of design ``i``: each rotor group's motor, propeller and ESC, and the battery pack(s).
+
+    A pack scaled to the mass budget is named by its catalogue entry and described as built
+    (voltage, capacity, mass, current rating)."""
+    g = s.study_groups
+    nd = study.n_groups
+    combo = s.sc.combos[i]
+    out = []
+    for gi in range(nd):
+        rotors = [j + 1 for j, r in enumerate(study.rotor_groups) if r == gi]
+        for part in g.parts(int(combo[gi]), int(combo[nd]) if study.uses_parts else None):
+            if part["kind"] == "battery":
+                continue
+            part.update({"group": gi + 1, "rotors": rotors, "count": len(rotors)})
+            out.append(part)
+    pk = s.sc.packs
+    for p in range(nd):
+        if not pk["exists"][i, p]:
+            continue
+        entry = g.batteries.names[int(combo[nd])] if study.uses_parts else f"group {int(s.sc.ids[i, p])} pack"
+        rotors = [j + 1 for j, r in enumerate(study.rotor_groups)
+                  if study.uses_parts or s.sc.battery_voltage_v[i, j] == pk["voltage_v"][i, p]]
+        built = (f"{pk['voltage_v'][i, p]:g} V, {pk['capacity_c'][i, p] / 3.6:.0f} mAh, "
+                 f"{pk['mass_kg'][i, p] * 1e3:.0f} g, {pk['max_current_a'][i, p]:.0f} A max")
+        name = entry if study.from_parts else f"{entry} scaled to the budget: {built}"
+        out.append({"kind": "battery", "name": name, "rotors": rotors, "count": 1,
+                    "voltage_v": float(pk["voltage_v"][i, p]), "capacity_mah": float(pk["capacity_c"][i, p] / 3.6),
+                    "mass_kg": float(pk["mass_kg"][i, p]), "max_current_a": float(pk["max_current_a"][i, p]),
+                    "scaled_to_budget": not study.from_parts})
+    return out
+
+
 def _row(study: Study, s: _Scenario, p: int) -> dict:
     i = int(s.cand[p])
     sc = s.sc
-    r = s.results[p]
+    r = s.results.get(p, {})
     g = [int(v) for v in sc.ids[i]]
-    return {"ids": g, "doc": float(r["doc"]), "doc_lower": float(s.certified.get(p, 0.0)),
-            "doc_upper_bound": float(s.ub[p]), "acai": r.get("acai"),
+    mb = {k: float(v[i]) for k, v in sc.mass_breakdown.items()}
+    mb_out = {"frame": mb["frame"], "payload": mb["payload"], "avionics": mb["avionics"],
+              "propulsion": mb["propulsion"], "battery": mb["battery"]}
+    raw = r.get("doc") if s.kind == "doc" else s.extra.get(p, {}).get("doc")
+    scaled = r.get("doc") if s.kind == "doc_scaled" else s.extra.get(p, {}).get("doc_scaled")
+    feasible = bool(sc.feasible[i]) and p not in s.rejected_doc
+    reason = str(sc.reason[i]) or ("doc" if p in s.rejected_doc else "")
+    words = r.get("direction_words") if s.kind == "doc" else s.extra.get(p, {}).get("doc_direction_words")
+    return {"ids": g, "parts": _parts(study, s, i), "doc": None if raw is None else float(raw),
+            "doc_scaled": None if scaled is None else float(scaled),
+            "doc_lower": float(s.certified.get(p, 0.0)), "doc_upper_bound": float(s.ub[p]),
+            "doc_kind": s.kind, "limiting_direction": words,
+            "acai": float(sc.acai[i]) if sc.acai is not None else r.get("acai"),
+            "acai_worst_failure": None if sc.acai_worst_failure is None else float(sc.acai_worst_failure[i]),
             "hover_endurance_min": float(sc.hover_endurance_min[i]), "payload_kg": float(sc.payload_kg[i]),
-            "mass_kg": float(sc.mass_kg[i]), "hover_throttle": float(sc.hover_throttle[i]),
+            "mass_kg": float(sc.mass_kg[i]), "mass_breakdown_kg": mb_out,
+            "thrust_to_weight": float(sc.thrust_to_weight[i]),
+            "hover_throttle": float(sc.hover_throttle[i]), "chain_hover_throttle": float(sc.chain_throttle[i]),
+            "hover_motor_current_a": float(sc.hover_current_a[i]),
+            "full_throttle_motor_current_a": float(sc.full_motor_current_a[i]),
+            "full_throttle_battery_current_a": float(sc.full_battery_current_a[i]),
+            "battery_current_limit_a": float(sc.battery_current_limit_a[i]),
+            "hover_power_w": float(sc.hover_power_w[i]), "usable_energy_wh": float(sc.usable_energy_j[i]) / 3600,
+            "tip_mach": float(sc.tip_mach[i]),
+            "inertia_kg_m2": [float(x) for x in sc.inertia_kg_m2[i]],
             "arm_length_m": float(sc.arm_length_m[i]), "diameter_m": float(sc.diameter_m[i]),
-            "feasible": bool(sc.feasible[i]), "reason": str(sc.reason[i]),
+            "feasible": feasible, "reason": reason,
             "sigma_ss": r.get("sigma_ss"), "direction": r.get("direction")}
 
 
 def _scenario_result(study: Study, s: _Scenario) -> ScenarioResult:
     rows = [_row(study, s, p) for p in s.results]
-    rows.sort(key=lambda r: (not r["feasible"], -r["doc"], r["ids"]))
+    key = study.primary
+    sense = OBJECTIVE_SENSES[key]
+
+    def score(r):
+        v = r.get(key)
+        v = -math.inf if v is None or not math.isfinite(float(v)) else float(v)
+        return -v if sense == "max" else v
+
+    rows.sort(key=lambda r: (not r["feasible"], score(r), r["ids"]))
     feas = [r for r in rows if r["feasible"]]
     front = []
     if feas:
         vals = np.array([[r[o] if r[o] is not None else np.nan for o in study.pareto] for r in feas], dtype=float)
         mask = pareto_mask(vals, [OBJECTIVE_SENSES[o] for o in study.pareto])
         front = [r for r, m in zip(feas, mask) if m]
-        front.sort(key=lambda r: -r["doc"])
+        front.sort(key=score)
     top = rows[:study.top_k] if study.mode == "list" else feas[:study.top_k]
     reasons: dict[str, int] = {}
     for x in s.sc.reason.tolist():
         if x:
             reasons[x] = reasons.get(x, 0) + 1
-    # every candidate without a DOC was pruned by a bound (in the B&B or the Pareto phase)
-    return ScenarioResult(s.mass, s.t_r, len(s.sc), int(s.sc.feasible.sum()), reasons, len(s.results),
-                          len(s.cand) - len(s.results), len(s.certified), feas[0] if feas else None, top, front, rows)
+    if s.rejected_doc:
+        reasons["doc"] = len(s.rejected_doc)
+    n_pruned = len(s.cand) - len(s.results) - len([p for p in s.rejected_doc if p not in s.results])
+    n_feasible = int(s.sc.feasible.sum()) - len(s.rejected_doc)
+    return ScenarioResult(s.mass, s.t_r, len(s.sc), n_feasible, reasons, len(s.results),
+                          n_pruned, len(s.certified), feas[0] if feas else None, top, front, rows)
 
 
 def _sensitivity(study, results, st, context, backend, workers, progress, chunk_size, stats) -> dict:

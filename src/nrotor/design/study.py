@@ -70,12 +70,13 @@ from ..io.errors import InputError
 from ..io.fields import Section
 
 __all__ = ["Study", "load_study", "study_from_dict", "LAYOUTS", "OBJECTIVES", "OBJECTIVE_SENSES",
-           "TRIMS"]
+           "TRIMS", "CURRENT_CHECKS", "BUNDLED"]
 
 LAYOUTS = ("star", "coaxial_star", "star_with_centre_pair")
 #: objectives and their sense ("max" or "min")
-OBJECTIVE_SENSES = {"doc": "max", "hover_endurance_min": "max", "acai": "max", "payload_kg": "max",
-                    "mass_kg": "min"}
+OBJECTIVE_SENSES = {"doc": "max", "doc_scaled": "max", "hover_endurance_min": "max", "acai": "max",
+                    "acai_worst_failure": "max", "payload_kg": "max", "mass_kg": "min",
+                    "thrust_to_weight": "max"}
 OBJECTIVES = tuple(OBJECTIVE_SENSES)
 TRIMS = ("least_squares", "equal_throttle", "equal_thrust")
 
@@ -85,16 +86,25 @@ _KNOWN = {
     "study": ("name", "description"),
     "layout": ("kind", "n_outer", "n_arms", "groups"),
     "size": ("max_diameter", "diameter_of", "arm_length", "clearance"),
-    "mass": ("targets", "from_parts", "frame", "payload"),
+    "mass": ("targets", "from_parts", "frame", "frame_fraction", "payload", "avionics", "avionics_fraction",
+             "battery", "battery_specific_energy"),
     "inertia": ("model", "inertia"),
-    "catalogue": ("groups", "ids", "air_density") + tuple(f"ids_{i}" for i in range(1, 10)),
+    "catalogue": ("groups", "motors", "propellers", "escs", "batteries", "propeller_model", "ids",
+                  "air_density") + tuple(f"ids_{i}" for i in range(1, 10)),
     "search": ("mode", "designs"),
-    "doc": ("recovery_times", "steps", "trim"),
-    "constraints": ("max_hover_throttle", "motor_current", "battery_current", "min_hover_endurance",
-                    "throttle_limit"),
+    "doc": ("recovery_times", "steps", "trim", "reference_position", "reference_angle",
+            "reference_velocity", "reference_rate"),
+    "constraints": ("max_hover_throttle", "motor_current", "esc_current", "battery_current",
+                    "min_hover_endurance", "throttle_limit", "min_thrust_to_weight", "max_tip_mach",
+                    "min_doc", "min_doc_scaled", "survive_rotor_failure", "max_mass"),
     "objectives": ("primary", "pareto", "top_k"),
     "sensitivity": ("recovery_times", "designs", "trims"),
 }
+
+#: current checks: where the rating applies
+CURRENT_CHECKS = ("none", "hover", "full_throttle")
+#: the bundled real-parts catalogue (``catalogue.motors = "bundled"`` etc.)
+BUNDLED = "bundled"
 
 
 @dataclass(frozen=True)
@@ -117,10 +127,17 @@ class Study:
     masses_kg: tuple = ()                     # target masses (empty when from_parts)
     from_parts: bool = False
     frame_kg: float = 0.0
+    frame_fraction: float = 0.0               # of the take-off mass (target masses only)
     payload_kg: float = 0.0
-    inertia_model: str = "disk"
+    avionics_kg: float = 0.0
+    avionics_fraction: float = 0.0            # wiring, flight controller, ... share of the take-off mass
+    battery: str = "budget"                   # "budget" (what the mass budget leaves) | "catalogue"
+    battery_specific_energy_j_per_kg: float | None = None   # None: each catalogue pack's own
+    inertia_model: str = "parts"
     inertia_kg_m2: tuple | None = None
     groups_source: str = "default"
+    parts_sources: tuple = ()                  # (motors, propellers, escs, batteries) when not a group sheet
+    propeller_model: str = "eq8"
     group_ids: tuple = ()                      # per group: tuple of allowed IDs (empty = all)
     air_density_kg_per_m3: float = 1.293
     mode: str = "enumerate"
@@ -128,11 +145,19 @@ class Study:
     recovery_times_s: tuple = (0.05,)
     steps: int | None = None
     trim: str = "least_squares"
+    reference_deviations: tuple = (1.0, math.radians(10.0), 1.0, math.radians(30.0))   # m, rad, m/s, rad/s
     max_hover_throttle: float = 1.0
-    motor_current: bool = False
-    battery_current: bool = False
+    motor_current: str = "none"
+    esc_current: str = "none"
+    battery_current: str = "none"
     min_hover_endurance_min: float | None = None
     throttle_limit: float = 0.8
+    min_thrust_to_weight: float | None = None
+    max_tip_mach: float | None = None
+    min_doc: float | None = None
+    min_doc_scaled: float | None = None
+    survive_rotor_failure: bool = False
+    max_mass_kg: float | None = None
     primary: str = "doc"
     pareto: tuple = ("doc", "hover_endurance_min")
     top_k: int = 10
@@ -152,6 +177,21 @@ class Study:
         """n_d of seed 002 eq. (4)."""
         return max(self.rotor_groups) + 1
 
+    @property
+    def uses_parts(self) -> bool:
+        """True when the catalogue is motors x propellers x ESCs x batteries (not a group sheet)."""
+        return bool(self.parts_sources)
+
+    @property
+    def n_dims(self) -> int:
+        """Catalogue choices per design: one group per propulsor group (+ one battery with parts)."""
+        return self.n_groups + (1 if self.uses_parts else 0)
+
+    def needs_doc(self) -> bool:
+        """Whether ranking or filtering the designs needs their DOC."""
+        return (self.primary in ("doc", "doc_scaled") or self.min_doc is not None or
+                self.min_doc_scaled is not None or any(p in ("doc", "doc_scaled") for p in self.pareto))
+
     def to_dict(self) -> dict:
         d = asdict(self)
         d.pop("base_dir")
@@ -169,10 +209,19 @@ class Study:
         """``"default"`` or the absolute path of the groups CSV."""
         if self.groups_source == "default":
             return "default"
-        p = Path(self.groups_source)
+        return self._resolve(self.groups_source)
+
+    def _resolve(self, name: str) -> str:
+        if name == BUNDLED:
+            return BUNDLED
+        p = Path(name)
         if not p.is_absolute() and self.base_dir:
             p = Path(self.base_dir) / p
         return str(p)
+
+    def parts_paths(self) -> tuple:
+        """``(motors, propellers, escs, batteries)`` paths (``"bundled"`` for the shipped catalogue)."""
+        return tuple(self._resolve(x) for x in self.parts_sources)
 
 
 def _positive_list(sec: Section, key: str, item: str, integer: bool = False) -> tuple:
@@ -258,11 +307,13 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
     _check_known(ms, "mass")
     kw["from_parts"] = ms.boolean("from_parts", False)
     if kw["from_parts"]:
-        if ms.has("targets_kg"):
+        if ms.has("targets_kg") or ms.has("targets_g"):
             raise ms.error("targets_kg", "give either target masses or from_parts = true, not both",
-                           ms.raw("targets_kg"))
+                           ms.raw("targets_kg") if ms.has("targets_kg") else ms.raw("targets_g"))
         kw["frame_kg"] = ms.quantity("frame", "mass", nonnegative=True)
-        kw["payload_kg"] = ms.quantity("payload", "mass", 0.0, nonnegative=True)
+        if ms.has("frame_fraction"):
+            raise ms.error("frame_fraction", "only with target masses (with from_parts give frame_kg)",
+                           ms.raw("frame_fraction"))
         kw["masses_kg"] = ()
     else:
         if not ms.has("targets_kg"):
@@ -272,14 +323,36 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
                 raise ms.error("targets_kg", "required: the target masses (or from_parts = true)")
         else:
             kw["masses_kg"] = _positive_list(ms, "targets_kg", "target mass")
-        for k in ("frame", "payload"):
-            if ms.has_quantity(k, "mass"):
-                raise ms.error(f"{k}_kg", "only used with from_parts = true")
+        if ms.has_quantity("frame", "mass") and ms.has("frame_fraction"):
+            raise ms.error("frame_fraction", "give frame_kg or frame_fraction, not both", ms.raw("frame_fraction"))
+        kw["frame_kg"] = ms.quantity("frame", "mass", 0.0, nonnegative=True)
+        kw["frame_fraction"] = ms.number("frame_fraction", 0.0, nonnegative=True, maximum=0.9)
+    kw["payload_kg"] = ms.quantity("payload", "mass", 0.0, nonnegative=True)
+    kw["avionics_kg"] = ms.quantity("avionics", "mass", 0.0, nonnegative=True)
+    kw["avionics_fraction"] = ms.number("avionics_fraction", 0.0, nonnegative=True, maximum=0.5)
+    default_battery = "catalogue" if kw["from_parts"] else "budget"
+    kw["battery"] = ms.string("battery", default_battery, choices=("budget", "catalogue"))
+    if kw["from_parts"] and kw["battery"] == "budget":
+        raise ms.error("battery", "with from_parts = true the battery is a catalogue part (\"catalogue\"); "
+                       "\"budget\" needs target masses", "budget")
+    if ms.has_quantity("battery_specific_energy", "specific_energy"):
+        if kw["battery"] != "budget":
+            raise ms.error("battery_specific_energy_wh_per_kg", "only used with battery = \"budget\"")
+        e = ms.quantity("battery_specific_energy", "specific_energy", positive=True)
+        if not 20.0 * 3600 <= e <= 500.0 * 3600:
+            raise ms.error("battery_specific_energy_wh_per_kg", "must be 20-500 Wh/kg (LiPo packs: "
+                           "130-200, Li-ion: 200-260)", e / 3600)
+        kw["battery_specific_energy_j_per_kg"] = e
+    fixed = kw["frame_kg"] + kw["payload_kg"] + kw["avionics_kg"]
+    for m in kw["masses_kg"]:
+        if fixed + (kw["frame_fraction"] + kw["avionics_fraction"]) * m >= m:
+            raise ms.error("targets_kg", "frame, payload and avionics alone reach the target mass "
+                           f"({fixed + (kw['frame_fraction'] + kw['avionics_fraction']) * m:g} kg)", m)
 
     # inertia -------------------------------------------------------------------
     ine = root.sub("inertia")
     _check_known(ine, "inertia")
-    kw["inertia_model"] = ine.string("model", "disk", choices=("disk", "given"))
+    kw["inertia_model"] = ine.string("model", "parts", choices=("parts", "disk", "given"))
     if kw["inertia_model"] == "given":
         unit = ine.which_unit("inertia", "inertia")
         if unit is None:
@@ -288,6 +361,10 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
         vec = ine.vector(f"inertia_{unit}", 3)
         if any(v <= 0 for v in vec):
             raise ine.error(f"inertia_{unit}", "every moment of inertia must be > 0", vec)
+        srt = sorted(vec)
+        if srt[2] > srt[0] + srt[1] * (1 + 1e-12):
+            raise ine.error(f"inertia_{unit}", "not a rigid body: each principal moment must be <= the "
+                            "sum of the other two (triangle inequality)", vec)
         kw["inertia_kg_m2"] = tuple(v * FACTORS[unit] for v in vec)
     elif ine.which_unit("inertia", "inertia") is not None:
         raise ine.error("inertia_kg_m2", "only used with model = \"given\"")
@@ -295,16 +372,45 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
     # catalogue -----------------------------------------------------------------
     cat = root.sub("catalogue")
     _check_known(cat, "catalogue")
-    kw["groups_source"] = cat.string("groups", "default")
-    if kw["groups_source"] != "default":
-        p = Path(kw["groups_source"])
-        if not p.is_absolute() and base_dir:
-            p = Path(base_dir) / p
-        if not p.is_file():
-            raise cat.error("groups", "catalogue file not found (paths are relative to the study file)",
-                            kw["groups_source"])
+    part_keys = ("motors", "propellers", "escs", "batteries")
+    given_parts = [k for k in part_keys if cat.has(k)]
+    if given_parts:
+        if cat.has("groups"):
+            raise cat.error("groups", "give either a group sheet (groups) or part catalogues (motors, "
+                            "propellers, escs, batteries), not both", cat.raw("groups"))
+        missing = [k for k in part_keys if k not in given_parts]
+        if missing:
+            raise cat.error(missing[0], "part catalogues need all four of motors, propellers, escs and "
+                            "batteries (\"bundled\" for the shipped ones)")
+        srcs = []
+        for k in part_keys:
+            v = cat.string(k)
+            if v != BUNDLED:
+                pth = Path(v)
+                if not pth.is_absolute() and base_dir:
+                    pth = Path(base_dir) / pth
+                if not pth.is_file():
+                    raise cat.error(k, "catalogue file not found (paths are relative to the study file; "
+                                    "\"bundled\" for the shipped catalogue)", v)
+            srcs.append(v)
+        kw["parts_sources"] = tuple(srcs)
+        if kw["from_parts"] is False and kw["battery"] == "budget":
+            pass          # the chosen pack's chemistry and rating, scaled to the budget
+    else:
+        kw["groups_source"] = cat.string("groups", "default")
+        if kw["groups_source"] != "default":
+            pth = Path(kw["groups_source"])
+            if not pth.is_absolute() and base_dir:
+                pth = Path(base_dir) / pth
+            if not pth.is_file():
+                raise cat.error("groups", "catalogue file not found (paths are relative to the study file)",
+                                kw["groups_source"])
+    kw["propeller_model"] = cat.string("propeller_model", "eq8", choices=("eq8", "static"))
     kw["air_density_kg_per_m3"] = cat.quantity("air_density", "density", 1.293, positive=True)
     ids_all = _positive_list(cat, "ids", "ID", integer=True) if cat.has("ids") else ()
+    if given_parts and (ids_all or any(cat.has(f"ids_{g}") for g in range(1, 10))):
+        raise cat.error("ids", "IDs select rows of a group sheet; with part catalogues filter the CSV files",
+                        cat.raw("ids") if cat.has("ids") else None)
     per = []
     for g in range(nd):
         key = f"ids_{g + 1}"
@@ -325,7 +431,7 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
     _check_known(se, "search")
     kw["mode"] = se.string("mode", "enumerate", choices=("enumerate", "list"))
     if kw["mode"] == "list":
-        kw["designs"] = _designs(se, "designs", nd)
+        kw["designs"] = _designs(se, "designs", nd + (1 if kw.get("parts_sources") else 0))
     elif se.has("designs"):
         raise se.error("designs", "only used with mode = \"list\"", se.raw("designs"))
 
@@ -338,37 +444,66 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
         raise dc.error("steps", "must be <= 50 (the N-step DOC grows combinatorially; 0 = continuous)", steps)
     kw["steps"] = steps or None
     kw["trim"] = dc.string("trim", "least_squares", choices=TRIMS)
+    kw["reference_deviations"] = (
+        dc.quantity("reference_position", "length", 1.0, positive=True),
+        dc.quantity("reference_angle", "angle", math.radians(10.0), positive=True),
+        dc.quantity("reference_velocity", "speed", 1.0, positive=True),
+        dc.quantity("reference_rate", "angular_speed", math.radians(30.0), positive=True))
 
     # constraints ---------------------------------------------------------------------
     co = root.sub("constraints")
     _check_known(co, "constraints")
     kw["max_hover_throttle"] = co.number("max_hover_throttle", 1.0, positive=True, maximum=1.0)
-    kw["motor_current"] = co.boolean("motor_current", False)
-    kw["battery_current"] = co.boolean("battery_current", False)
+    for part in ("motor", "esc", "battery"):
+        key = f"{part}_current"
+        v = co.raw(key, "none")
+        if v is True:
+            v = "full_throttle"
+        elif v is False:
+            v = "none"
+        if v not in CURRENT_CHECKS:
+            raise co.error(key, "must be \"full_throttle\" (true), \"hover\" or \"none\" (false)", v)
+        kw[key] = v
     kw["min_hover_endurance_min"] = co.quantity("min_hover_endurance", "time", None, nonnegative=True)
     if kw["min_hover_endurance_min"] is not None:
         kw["min_hover_endurance_min"] /= 60.0
     kw["throttle_limit"] = co.number("throttle_limit", 0.8, positive=True, maximum=1.0)
+    kw["min_thrust_to_weight"] = co.number("min_thrust_to_weight", None, positive=True, maximum=20.0)
+    kw["max_tip_mach"] = co.number("max_tip_mach", None, positive=True, maximum=1.5)
+    kw["min_doc"] = co.number("min_doc", None, nonnegative=True)
+    kw["min_doc_scaled"] = co.number("min_doc_scaled", None, nonnegative=True)
+    kw["survive_rotor_failure"] = co.boolean("survive_rotor_failure", False)
+    kw["max_mass_kg"] = co.quantity("max_mass", "mass", None, positive=True)
+    if kw["max_mass_kg"] is not None and not kw["from_parts"]:
+        raise co.error("max_mass_kg", "only with from_parts = true (target masses fix the take-off mass)",
+                       kw["max_mass_kg"])
+    if kw["survive_rotor_failure"] and n_rot < 6:
+        raise co.error("survive_rotor_failure", f"a vehicle with {n_rot} rotors cannot hover with one rotor "
+                       "out (no positive ACAI, seed 002 §VI); it needs n >= 6", True)
+    if kw["min_doc_scaled"] is not None and kw["min_doc"] is not None:
+        raise co.error("min_doc_scaled", "give min_doc or min_doc_scaled, not both", kw["min_doc_scaled"])
 
     # objectives ---------------------------------------------------------------------
     ob = root.sub("objectives")
     _check_known(ob, "objectives")
-    kw["primary"] = ob.string("primary", "doc", choices=("doc",))
-    par = ob.raw("pareto", ["doc", "hover_endurance_min"])
+    kw["primary"] = ob.string("primary", "doc", choices=OBJECTIVES)
+    par = ob.raw("pareto", [kw["primary"], "hover_endurance_min"] if kw["primary"] != "hover_endurance_min"
+                 else ["hover_endurance_min", "doc"])
     if not isinstance(par, list) or len(par) < 2 or len(set(par)) != len(par) or \
             any(p not in OBJECTIVE_SENSES for p in par):
         raise ob.error("pareto", "must list two or more distinct objectives of " + ", ".join(OBJECTIVES), par)
-    if "doc" not in par:
-        raise ob.error("pareto", "must include \"doc\" (the study's primary objective)", par)
     kw["pareto"] = tuple(par)
     kw["top_k"] = int(ob.number("top_k", 10, integer=True, minimum=1, maximum=1000))
+    if kw["steps"] is not None and kw["primary"] == "doc_scaled":
+        raise ob.error("primary", "doc_scaled is a continuous-time DOC (doc.steps = 0)", "doc_scaled")
 
     # sensitivity ------------------------------------------------------------------------
     sn = root.sub("sensitivity")
     _check_known(sn, "sensitivity")
     kw["sensitivity_recovery_times_s"] = _times(sn, "recovery_times") if sn.has_quantity(
         "recovery_times", "time") else ()
-    kw["sensitivity_designs"] = _designs(sn, "designs", nd) if sn.has("designs") else ()
+    kw["sensitivity_designs"] = _designs(sn, "designs", nd + (1 if kw.get("parts_sources") else 0)) \
+        if sn.has("designs") else ()
     tr = sn.raw("trims", [])
     if not isinstance(tr, list) or any(t not in TRIMS for t in tr):
         raise sn.error("trims", "must be a list of " + ", ".join(TRIMS), tr)
