@@ -678,6 +678,10 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     lim_thrust = np.zeros(N)
     hover_power = np.zeros(N)
     energy = np.zeros(N)
+    # the throttle points only where the design passed the cheaper checks (the others are rejected
+    # whatever their full-throttle figures; theirs are NaN)
+    pre = mass_ok & size_ok & overlap_ok & trim_ok & (np.nan_to_num(np.where(trim_ok, np.max(sigma, axis=1), np.inf),
+                                                                   nan=np.inf) <= study.max_hover_throttle)
     for p in range(nd):
         ex = exists[:, p]
         if not np.any(ex):
@@ -690,8 +694,8 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
             thr = np.max(np.where(onp, sig_p, 0.0), axis=1)
             endurance = np.where(ex, np.minimum(endurance, np.where(ok, endurance_s(q_use[:, p], i_b) / 60.0,
                                                                    np.nan)), endurance)
-            full = throttle_point(1.0, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, on=onp)
-            part = throttle_point(study.throttle_limit, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, on=onp)
+            full = _throttle_subset(1.0, ex & pre, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, onp)
+            part = _throttle_subset(study.throttle_limit, ex & pre, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, onp)
         chain = np.where(ex, np.maximum(chain, np.where(ok, thr, np.inf)), chain)
         chain_ok &= ~ex | (ok & (thr <= 1.0))
         hover_ib = np.where(ex, np.maximum(hover_ib, np.where(ok, i_b, np.inf)), hover_ib)
@@ -706,8 +710,8 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
         lim_thrust += np.where(ex, np.sum(part["thrust"], axis=1), 0.0)
         hover_power += np.where(ex, ub_p * np.where(ok, i_b, np.nan), 0.0)
         energy += np.where(ex, q_use[:, p] * ub_p, 0.0)
-    payload = (lim_thrust - weight) / G0
-    t2w = np.sum(full_thrust, axis=1) / weight
+    payload = np.where(pre, (lim_thrust - weight) / G0, np.nan)
+    t2w = np.where(pre, np.sum(full_thrust, axis=1) / weight, np.nan)
     hover_throttle = np.where(trim_ok, np.max(sigma, axis=1), np.nan)
     current = np.where(trim_ok, np.max(i_m, axis=1), np.nan)
     tip = np.max(np.sqrt(np.maximum(full_thrust, 0.0) / c_t) * radius, axis=1) / SPEED_OF_SOUND_M_PER_S
@@ -743,7 +747,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
             ("hover_throttle", trim_ok & (np.nan_to_num(hover_throttle, nan=np.inf) <= study.max_hover_throttle)),
             ("hover_chain", chain_ok),
             ("thrust_to_weight", np.ones(N, dtype=bool) if study.min_thrust_to_weight is None else
-             t2w >= study.min_thrust_to_weight),
+             np.nan_to_num(t2w, nan=-1.0) >= study.min_thrust_to_weight),
             ("motor_current", current_check(study.motor_current, np.all(i_m <= motor_lim, axis=1),
                                             np.all(full_im <= motor_lim, axis=1))),
             ("esc_current", current_check(study.esc_current, np.all(i_m <= esc_lim, axis=1),
@@ -771,6 +775,20 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
                      battery_current_limit_a=ib_limit, tip_mach=tip, hover_power_w=hover_power,
                      usable_energy_j=energy, battery_voltage_v=u_b, n_packs=exists.sum(axis=1),
                      acai=acai_v, acai_worst_failure=worst, B_f=Bf, full_thrust_n=full_thrust, packs=packs)
+
+
+def _throttle_subset(sigma, rows, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, on):
+    """:func:`~nrotor.model.components.powertrain.throttle_point` of the designs ``rows`` that have
+    this pack (zeros elsewhere)."""
+    N, n = c_t.shape
+    out = {"thrust": np.zeros((N, n)), "i_m": np.zeros((N, n)), "i_b": np.zeros(N)}
+    sel = np.flatnonzero(rows)
+    if len(sel):
+        tp = throttle_point(sigma, c_t[sel], c_m[sel], k_e[sel], i0[sel], r_m[sel], r_e[sel], u_b[sel],
+                            r_b[sel], on=on[sel])
+        for k in out:
+            out[k][sel] = tp[k]
+    return out
 
 
 def _ids(study: Study, g: GroupTable, combos: np.ndarray) -> np.ndarray:

@@ -25,8 +25,6 @@ from .catalog import group_components, motor_from_row, propeller_from_row, esc_f
 
 __all__ = ["design_vehicle_toml", "design_ids_vehicle_toml"]
 
-#: ISA sea-level pressure (Pa) and the specific gas constant of dry air (J/(kg K))
-_P0, _R_AIR = 101325.0, 287.05287
 
 
 def _q(text) -> str:
@@ -86,7 +84,8 @@ def design_vehicle_toml(study, groups, sc, i: int, name: str | None = None) -> s
     r_b = r_entry * q_entry / q
     mb = {k: float(v[i]) for k, v in sc.mass_breakdown.items()}
     arm = float(sc.arm_length_m[i])
-    temp_c = _P0 / (_R_AIR * rho) - 273.15
+    from ..model.components.atmosphere import M_AIR_KG_PER_MOL, P0_PA, R_J_PER_MOL_K as R_GAS
+    temp_c = P0_PA * M_AIR_KG_PER_MOL / (R_GAS * rho) - 273.15     # the ideal-gas law of air_density
     ids = "-".join(str(int(v)) for v in sc.ids[i])
     name = name or f"{study.name} design {ids}"
     L = [f"# Design {ids} of study {_q(study.name)} written by nrotor optimize --write-winner.",

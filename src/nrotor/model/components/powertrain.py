@@ -339,15 +339,18 @@ def uniform_throttle_point(sigma, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_
             "i_esc": i_esc, "i_b": i_b, "u_e": u_e}
 
 
-def throttle_point(sigma, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, on=None, iterations=64):
+def throttle_point(sigma, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, on=None, iterations=8):
     """Rotors of any kinds on one battery, all at throttle ``sigma``: speeds, thrusts and currents.
 
     The general case of :func:`uniform_throttle_point` (which has a closed form only for ``n``
     identical rotors): each rotor sees ``sigma U_e`` through ``R_m + R_e``
     (:func:`motor_speed_at_throttle`), and the ESC input voltage is the battery's terminal voltage
-    ``U_e = U_b - R_b (sum_i sigma I_m,i(U_e) + I_other)``.  The right-hand side falls as ``U_e``
-    rises (more voltage, more current), so ``U_e`` is the unique root in ``[0, U_b - R_b I_other]``,
-    found by bisection (``iterations`` halvings: 64 reach the last bit of a double).
+    ``U_e = U_b - R_b (sum_i sigma I_m,i(U_e) + I_other)``.  ``F(U) = U - U_b + R_b (sum_i sigma
+    I_m,i(U) + I_other)`` rises with ``U`` (``F' >= 1``: more voltage, more current), so the root
+    is unique; Newton's method from ``U_b - R_b I_other`` with the exact derivative
+    (``dI_m/dU = 2 c_M w (dw/dU) / K_t``, ``dw/dU = (K_t sigma / R_s) / (2 c_M w + K_t K_e / R_s)``)
+    converges quadratically (the first step is within R_b I_b / U_b ~ 1-10 %; ``iterations`` = 8 reach the
+    last bits; tested against the closed form).
 
     Parameters
     ----------
@@ -371,7 +374,7 @@ def throttle_point(sigma, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, on
     >>> p = throttle_point(1.0, [1.2e-5] * 4, [2e-7] * 4, [0.0107] * 4, [0.5] * 4, [0.1] * 4, [0.0] * 4,
     ...                    12.0, 0.02)
     >>> q = uniform_throttle_point(1.0, 4, 1.2e-5, 2e-7, 0.0107, 0.5, 0.1, 0.0, 12.0, 0.02)
-    >>> bool(abs(float(p["omega"][0]) - float(q["omega"])) < 1e-9 * float(q["omega"]))
+    >>> bool(abs(float(p["omega"][0]) - float(q["omega"])) < 1e-12 * float(q["omega"]))
     True
     """
     c_t, c_m, k_e, i0, r_m, r_e = np.broadcast_arrays(*(np.asarray(v, dtype=float)
@@ -384,23 +387,23 @@ def throttle_point(sigma, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, on
     r_b = np.asarray(r_b, dtype=float)
     i_other = np.asarray(i_other, dtype=float)
     r_s = r_m + r_e
+    b = k_e * k_e / r_s
 
     def currents(u_e):
         w = motor_speed_at_throttle(s, u_e[..., None], r_s, c_m, k_e, k_e, i0)
         i_m = np.where(w > 0, motor_current(rotor_torque(w, c_m), k_e, i0), s * u_e[..., None] / r_s)
-        return w, np.where(mask, i_m, 0.0)
+        # dI_m/dU_e: spinning rotor through the speed, a stalled one through its resistance
+        di = np.where(w > 0, 2.0 * c_m * w / k_e * (k_e * s / r_s) / (2.0 * c_m * w + b), s / r_s)
+        return w, np.where(mask, i_m, 0.0), np.where(mask, di, 0.0)
 
     hi = np.broadcast_to(u_b - r_b * i_other, shape[:-1]).astype(float).copy()
-    lo = np.zeros_like(hi)
+    u_e = hi.copy()
     for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        _, i_m = currents(mid)
-        i_b = np.sum(s * i_m, axis=-1) + i_other
-        too_high = mid > u_b - r_b * i_b           # the pack cannot hold U_e = mid at that current
-        hi = np.where(too_high, mid, hi)
-        lo = np.where(too_high, lo, mid)
-    u_e = 0.5 * (lo + hi)
-    w, i_m = currents(u_e)
+        _, i_m, di = currents(u_e)
+        F = u_e - u_b + r_b * (np.sum(s * i_m, axis=-1) + i_other)
+        dF = 1.0 + r_b * np.sum(s * di, axis=-1)
+        u_e = np.clip(u_e - F / dF, 0.0, hi)
+    w, i_m, _ = currents(u_e)
     w = np.where(mask, w, 0.0)
     torque = rotor_torque(w, c_m)
     i_esc = esc_input_current(s, i_m)
