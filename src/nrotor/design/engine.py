@@ -23,6 +23,34 @@ Backends: ``"serial"`` (this process; for debugging and small jobs),
 server needed) and ``"dask"`` (a ``distributed`` scheduler address such as
 ``tcp://HOST:PORT``, or a ``distributed.Client``).
 
+Threads.  The workers already use every core (one process per core by
+default), and a task's linear algebra is on small matrices, so a BLAS or
+OpenMP thread pool inside a worker only oversubscribes the cores: the engine
+runs every worker with **one thread per pool** whatever the user's
+environment says (issue 9: the coaxial-hexacopter study took 741 s as a user
+ran it on 2 cores, 476 s in a benchmark that set ``OPENBLAS_NUM_THREADS=1``).
+
+* Every worker process, at its start (local pool: the initializer) or at its
+  first chunk (Dask), sets ``OMP_NUM_THREADS``, ``OPENBLAS_NUM_THREADS``,
+  ``MKL_NUM_THREADS``, ``BLIS_NUM_THREADS``, ``VECLIB_MAXIMUM_THREADS`` and
+  ``NUMEXPR_NUM_THREADS`` to 1 in its environment (a library loaded later,
+  such as scipy's own OpenBLAS, starts single-threaded; also
+  ``NUMBA_NUM_THREADS`` if numba is not imported yet), and before every chunk
+  limits the pools already loaded with :func:`threadpoolctl.threadpool_limits`
+  (numpy's OpenBLAS is: a spawned worker imports this package before its
+  initializer runs).  The limit is kept, not restored: the process is there to
+  compute; it costs < 1 ms a chunk.  A Dask nanny already starts its workers
+  with the variables at 1 (``distributed.nanny.pre-spawn-environ``); a chunk
+  run in the client's own process (a cluster of threads,
+  ``processes=False``) is left alone, as with ``"serial"``.
+* ``"serial"`` and the parent process are left alone: the user's limits hold.
+  The parent only waits and writes results while the workers compute; its
+  screening and bounds between rounds run while the workers idle and are
+  elementwise numpy and numba (measured: the same time with 1 or 2 BLAS
+  threads), so limiting it would gain nothing.
+* numba: nothing in nrotor uses ``parallel=True``, so numba starts no thread
+  pool.
+
 Examples
 --------
 >>> import tempfile, os
@@ -43,6 +71,8 @@ from __future__ import annotations
 
 import atexit
 import multiprocessing
+import os
+import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass
@@ -89,6 +119,53 @@ def evaluate_chunk(func: Callable, context: Any, chunk: Sequence[tuple[str, int,
     return out
 
 
+#: threads per BLAS / OpenMP pool in a worker process (every core already runs a worker)
+WORKER_THREADS = 1
+
+#: environment variables that size the thread pools of OpenMP, OpenBLAS, MKL, BLIS, Accelerate, numexpr
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS",
+                "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+_ENV_SET = False
+
+
+def _limit_threads() -> None:
+    """Make this worker process single-threaded per pool (kept, not restored).
+
+    The first call sets the thread variables in the process's environment (a library loaded later, such
+    as scipy's own OpenBLAS on a first ``import scipy.linalg``, starts with :data:`WORKER_THREADS`);
+    every call limits the pools already loaded (< 1 ms)."""
+    global _ENV_SET
+    if not _ENV_SET:
+        n = str(WORKER_THREADS)
+        for k in _THREAD_VARS:
+            os.environ[k] = n
+        if "numba" not in sys.modules:  # numba reads it at import (and refuses a change once threads run)
+            os.environ["NUMBA_NUM_THREADS"] = n
+        _ENV_SET = True
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # a declared dependency; without it (an old install) the variables above still act
+        return
+    threadpool_limits(WORKER_THREADS)
+
+
+def _init_worker() -> None:
+    """Initializer of a local worker process (the pool is spawned: this runs before any task)."""
+    _limit_threads()
+
+
+def _evaluate_chunk_limited(func: Callable, context: Any, chunk, client_pid: int):
+    """:func:`evaluate_chunk` in a worker process, its thread pools limited first.
+
+    ``client_pid`` is the process that submitted the chunk: a chunk that runs there (Dask threads in the
+    client's process) leaves the user's limits alone, like the serial backend."""
+    if os.getpid() != client_pid:
+        _limit_threads()
+    return evaluate_chunk(func, context, chunk)
+
+
 def _chunks(items, size):
     for i in range(0, len(items), size):
         yield items[i:i + size]
@@ -113,7 +190,8 @@ def run_tasks(tasks: Sequence[tuple[str, Any]], func: Callable, context: Any, st
         A string starting with ``tcp://``, ``tls://``, ``inproc://`` or
         ``ucx://`` is a Dask scheduler address.
     workers : int, optional
-        Processes for the local backend (default: CPU count).
+        Processes for the local backend (default: the CPUs this process may run on).  Each runs with one
+        thread per BLAS / OpenMP pool (module docstring); the serial backend leaves them as they are.
     chunk_size : int
         Tasks per unit of work (trade-off between overhead and lost work on kill).
     progress : bool
@@ -181,7 +259,7 @@ def _pool(n: int) -> ProcessPoolExecutor:
     ex = _POOLS.get(n)
     if ex is None:
         ctx = multiprocessing.get_context("spawn")  # no fork of a process holding threads (numba, BLAS)
-        ex = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
+        ex = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_init_worker)
         _POOLS[n] = ex
     return ex
 
@@ -196,9 +274,18 @@ def shutdown_pools() -> None:
 atexit.register(shutdown_pools)
 
 
+def _cpus() -> int:
+    """CPUs this process may run on (its affinity mask, e.g. under ``taskset``), else the CPU count."""
+    try:
+        return len(os.sched_getaffinity(0)) or multiprocessing.cpu_count()
+    except AttributeError:  # not on Linux
+        return multiprocessing.cpu_count()
+
+
 def _run_local(chunks, func, context, workers, sink):
-    n = workers or multiprocessing.cpu_count()
+    n = workers or _cpus()
     ex = _pool(n)
+    me = os.getpid()
     try:
         # keep a bounded number in flight so a kill loses little and memory stays flat
         it = iter(chunks)
@@ -207,14 +294,14 @@ def _run_local(chunks, func, context, workers, sink):
             ch = next(it, None)
             if ch is None:
                 break
-            inflight.add(ex.submit(evaluate_chunk, func, context, ch))
+            inflight.add(ex.submit(_evaluate_chunk_limited, func, context, ch, me))
         while inflight:
             finished, inflight = wait(inflight, return_when=FIRST_COMPLETED)
             for f in finished:
                 sink(f.result())
                 ch = next(it, None)
                 if ch is not None:
-                    inflight.add(ex.submit(evaluate_chunk, func, context, ch))
+                    inflight.add(ex.submit(_evaluate_chunk_limited, func, context, ch, me))
     except BaseException:
         # a broken or interrupted pool is not reused: the next call starts a fresh one
         _POOLS.pop(n, None)
@@ -228,7 +315,8 @@ def _run_dask(chunks, func, context, backend, sink):
     client = Client(backend) if own else backend
     try:
         ctx_future = client.scatter(context, broadcast=True)
-        futures = [client.submit(evaluate_chunk, func, ctx_future, ch, pure=False) for ch in chunks]
+        me = os.getpid()
+        futures = [client.submit(_evaluate_chunk_limited, func, ctx_future, ch, me, pure=False) for ch in chunks]
         for fut in as_completed(futures):
             sink(fut.result())
             fut.release()
