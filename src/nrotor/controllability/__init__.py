@@ -5,7 +5,12 @@
   ``t_r``; ``steps=N`` is the exact N-step zero-order-hold region (seed 002
   eqs. (24)-(26), :mod:`.discrete`), ``steps=None`` the continuous-time region
   (:mod:`.continuous`).
-* :func:`acai` -- available control authority index (Du, Quan, Yang & Cai 2015).
+* :func:`acai` -- available control authority index (Du, Quan, Yang & Cai 2015);
+  :func:`acai_batch` for many designs at once, :func:`acai_failures` for every
+  single rotor failure.
+* :func:`scale_system` / :func:`reference_deviations` -- states in reference units,
+  so the DOC is a distance in "reference deviations"; :func:`describe_direction`
+  names the limiting direction in words (:mod:`.scaling`).
 * :func:`gramian_doc` -- Gramian-based measures, for comparison.
 
 See ``docs/controllability.md``.
@@ -19,13 +24,17 @@ Examples
 
 from __future__ import annotations
 
-from .acai import acai, acai_details
+from .acai import AcaiFailures, acai, acai_batch, acai_details, acai_failures
 from .discrete import discrete_doc, zoh
 from .gramian import GramianResult, gramian, gramian_doc
 from .result import DocResult
+from .scaling import (DirectionDescription, describe_direction, reference_deviations, scale_system,
+                      state_labels)
 from .zonotope import ZonotopeDistance, facet_normals, support, zonotope_inradius
 
-__all__ = ["doc", "acai", "acai_details", "discrete_doc", "zoh", "gramian", "gramian_doc",
+__all__ = ["doc", "acai", "acai_details", "acai_batch", "acai_failures", "AcaiFailures",
+           "scale_system", "reference_deviations", "describe_direction", "state_labels",
+           "DirectionDescription", "discrete_doc", "zoh", "gramian", "gramian_doc",
            "GramianResult", "DocResult", "ZonotopeDistance", "zonotope_inradius", "support",
            "facet_normals"]
 
