@@ -137,7 +137,7 @@ def test_part_catalogue_study_errors(tmp_path):
 
 def test_cli_names_parts_reasons_and_mass_breakdown(tmp_path):
     out = subprocess.run([sys.executable, "-m", "nrotor", "optimize", str(EXAMPLES / "quadcopter_table4_study.toml"),
-                          "--serial", "--json", "--store", str(tmp_path / "s.sqlite")],
+                          "--serial", "--json", "--store", str(tmp_path / "s.sqlite"), "--report", str(tmp_path / "r")],
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     d = json.loads(out.stdout)
@@ -149,6 +149,8 @@ def test_cli_names_parts_reasons_and_mass_breakdown(tmp_path):
     mb = w["mass_breakdown_kg"]
     assert {"frame", "payload", "propulsion", "battery"} <= set(mb)
     assert sum(mb.values()) == pytest.approx(w["mass_kg"], rel=1e-12)
+    html = (tmp_path / "r" / "index.html").read_text()
+    assert "mass budget" in html and "Rejected designs" in html and w["parts"][0]["name"] in html
     # seed 002 Table 4 quads with the closed budget hover 16-28 min (flyeval, the seed's tool: 26-32 min)
     for r in [w] + sc["front"]:
         assert 10.0 < r["hover_endurance_min"] < 40.0

@@ -644,6 +644,8 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     esc_power = u_out * i_m
     on = [pack_of_rotor == p for p in range(nd)]
     pack_power = np.stack([np.sum(np.where(on[p], esc_power, 0.0), axis=1) for p in range(nd)], axis=1)
+    if study.battery_usable_fraction is not None:
+        ent["q_use"] = study.battery_usable_fraction * ent["q"]
     q_use, r_b, i_max = ent["q_use"].copy(), ent["r_b"].copy(), ent["i_max"].copy()
     if not study.from_parts:
         # the budget's battery, split over the packs in proportion to their hover power

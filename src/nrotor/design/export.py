@@ -78,6 +78,8 @@ def design_vehicle_toml(study, groups, sc, i: int, name: str | None = None) -> s
         usable = bat.usable_charge_c / bat.capacity_c
         c_rate = bat.max_current_a / (bat.capacity_c / 3600.0)
         r_entry, q_entry = bat.resistance_ohm, bat.capacity_c
+    if study.battery_usable_fraction is not None:
+        usable = study.battery_usable_fraction
     pk = sc.packs
     p = int(np.flatnonzero(pk["exists"][i])[0])
     q = float(pk["capacity_c"][i, p])

@@ -27,6 +27,14 @@ same answer with far fewer DOC evaluations:
    and no better in the other objectives).
 5. **Sensitivity** of the winners to ``t_r`` and to the hover-trim choice.
 
+That is the search for ``primary = "doc"`` (or ``"doc_scaled"``, the DOC in reference units, with the
+``xi_1`` bound in those units).  Any other primary objective (hover time, thrust-to-weight, payload, mass,
+ACAI, worst single-failure ACAI) is a screening array, ranked directly; a ``min_doc`` /
+``min_doc_scaled`` constraint is then checked best design first, rejecting designs whose upper bound is
+below the minimum without a DOC and computing the DOC of the others until ``top_k`` pass
+(``_rank_by_metric``).  Every scenario counts its rejected designs by reason (the screening's first failing
+check, and ``doc``), and every row names its parts and its mass breakdown (``docs/optimization.md``).
+
 Every DOC evaluation is an engine task (:func:`nrotor.design.engine.run_tasks`):
 local processes by default, Dask with a scheduler address, results streamed to
 a :class:`~nrotor.design.store.ResultStore` keyed by scenario, design and kind,
@@ -721,7 +729,8 @@ def _row(study: Study, s: _Scenario, p: int) -> dict:
     scaled = r.get("doc") if s.kind == "doc_scaled" else s.extra.get(p, {}).get("doc_scaled")
     feasible = bool(sc.feasible[i]) and p not in s.rejected_doc
     reason = str(sc.reason[i]) or ("doc" if p in s.rejected_doc else "")
-    words = r.get("direction_words") if s.kind == "doc" else s.extra.get(p, {}).get("doc_direction_words")
+    words = r.get("direction_words") or s.extra.get(p, {}).get("doc_direction_words") or \
+        s.extra.get(p, {}).get("doc_scaled_direction_words")
     return {"ids": g, "parts": _parts(study, s, i), "doc": None if raw is None else float(raw),
             "doc_scaled": None if scaled is None else float(scaled),
             "doc_lower": float(s.certified.get(p, 0.0)), "doc_upper_bound": float(s.ub[p]),

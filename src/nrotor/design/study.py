@@ -87,7 +87,7 @@ _KNOWN = {
     "layout": ("kind", "n_outer", "n_arms", "groups"),
     "size": ("max_diameter", "diameter_of", "arm_length", "clearance"),
     "mass": ("targets", "from_parts", "frame", "frame_fraction", "payload", "avionics", "avionics_fraction",
-             "battery", "battery_specific_energy"),
+             "battery", "battery_specific_energy", "battery_usable_fraction"),
     "inertia": ("model", "inertia"),
     "catalogue": ("groups", "motors", "propellers", "escs", "batteries", "propeller_model", "ids",
                   "air_density") + tuple(f"ids_{i}" for i in range(1, 10)),
@@ -133,6 +133,7 @@ class Study:
     avionics_fraction: float = 0.0            # wiring, flight controller, ... share of the take-off mass
     battery: str = "budget"                   # "budget" (what the mass budget leaves) | "catalogue"
     battery_specific_energy_j_per_kg: float | None = None   # None: each catalogue pack's own
+    battery_usable_fraction: float | None = None  # None: each catalogue pack's own (1 where not given)
     inertia_model: str = "parts"
     inertia_kg_m2: tuple | None = None
     groups_source: str = "default"
@@ -343,6 +344,8 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
             raise ms.error("battery_specific_energy_wh_per_kg", "must be 20-500 Wh/kg (LiPo packs: "
                            "130-200, Li-ion: 200-260)", e / 3600)
         kw["battery_specific_energy_j_per_kg"] = e
+    if ms.has("battery_usable_fraction"):
+        kw["battery_usable_fraction"] = ms.number("battery_usable_fraction", positive=True, maximum=1.0)
     fixed = kw["frame_kg"] + kw["payload_kg"] + kw["avionics_kg"]
     for m in kw["masses_kg"]:
         if fixed + (kw["frame_fraction"] + kw["avionics_fraction"]) * m >= m:

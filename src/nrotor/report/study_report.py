@@ -24,33 +24,90 @@ from pathlib import Path
 
 from .html import HtmlReport
 
-__all__ = ["write_study_report", "winners_table", "scenario_table"]
+__all__ = ["write_study_report", "winners_table", "scenario_table", "rejected_table", "winner_lines"]
 
 
 def _ids(r) -> str:
     return " + ".join(str(i) for i in r["ids"])
 
 
+def _label(r) -> str:
+    """Parts of a design row (motor / propeller / battery), or its group IDs for a group sheet."""
+    names = [p["name"] for p in r.get("parts", []) if p["kind"] in ("motor", "propeller", "battery")]
+    if names and not names[0].startswith("group "):
+        return " / ".join(names)
+    return _ids(r)
+
+
+def _num(v):
+    return float("nan") if v is None else v
+
+
 def winners_table(result) -> list[dict]:
-    """One row per scenario: mass, t_r, winner IDs, DOC, its certified lower bound, hover time."""
+    """One row per scenario: mass, t_r, the winner's parts, DOC, its certified lower bound, hover time."""
     rows = []
     for s in result.scenarios:
         w = s.winner
         rows.append({"mass_kg": "parts" if s.mass_kg is None else s.mass_kg, "t_r_s": s.t_r,
-                     "winner": "-" if w is None else _ids(w), "DOC": float("nan") if w is None else w["doc"],
+                     "winner": "-" if w is None else _label(w), "ids": "-" if w is None else _ids(w),
+                     "DOC": float("nan") if w is None else _num(w["doc"]),
+                     "DOC_scaled": float("nan") if w is None else _num(w.get("doc_scaled")),
                      "certified_lower": float("nan") if w is None else w["doc_lower"],
                      "hover_min": float("nan") if w is None else w["hover_endurance_min"],
-                     "feasible": s.n_feasible, "evaluated": s.n_evaluated, "pruned": s.n_pruned})
+                     "feasible": s.n_feasible, "evaluated": s.n_evaluated, "not_evaluated": s.n_pruned})
     return rows
+
+
+def rejected_table(result) -> list[dict]:
+    """Rejected designs per scenario, counted by reason."""
+    reasons = sorted({k for s in result.scenarios for k in s.screen_reasons})
+    return [{"mass_kg": "parts" if s.mass_kg is None else s.mass_kg, "t_r_s": s.t_r,
+             **{k: s.screen_reasons.get(k, 0) for k in reasons}} for s in result.scenarios]
 
 
 def scenario_table(rows) -> list[dict]:
     """Printable rows of a scenario's ranked designs."""
-    return [{"rank": i + 1, "ids": _ids(r), "DOC": r["doc"], "lower": r["doc_lower"],
+    return [{"rank": i + 1, "design": _label(r), "ids": _ids(r), "DOC": _num(r["doc"]),
+             "DOC_scaled": _num(r.get("doc_scaled")), "lower": r["doc_lower"],
              "upper_bound": r["doc_upper_bound"], "hover_min": r["hover_endurance_min"],
+             "T/W": _num(r.get("thrust_to_weight")), "mass_kg": r["mass_kg"],
+             "battery_kg": r.get("mass_breakdown_kg", {}).get("battery", float("nan")),
              "payload_kg": r["payload_kg"], "throttle": r["hover_throttle"],
-             "ACAI": float("nan") if r.get("acai") is None else r["acai"],
+             "ACAI_N": float("nan") if r.get("acai") is None else r["acai"],
              "feasible": "yes" if r["feasible"] else r["reason"]} for i, r in enumerate(rows)]
+
+
+def winner_lines(w: dict, mass_kg, t_r) -> list[str]:
+    """The winner's parts, mass breakdown and figures, with units."""
+    lines = [f"scenario: {'mass from parts' if mass_kg is None else f'target mass {mass_kg:g} kg'}, "
+             f"t_r = {t_r:g} s", f"catalogue IDs: {_ids(w)}", "", "parts:"]
+    for p in w.get("parts", []):
+        where = f" on rotors {', '.join(map(str, p['rotors']))}" if p.get("rotors") else ""
+        lines.append(f"  {p['kind']:<10s} {p['name']}" + (f" (x{p['count']})" if p.get("count", 1) > 1 else "")
+                     + where)
+    mb = w.get("mass_breakdown_kg", {})
+    lines += ["", "mass budget:"] + [f"  {k:<11s} {v:8.3f} kg" for k, v in mb.items()] + \
+        [f"  {'take-off':<11s} {w['mass_kg']:8.3f} kg", ""]
+    figs = [("DOC (raw SI norm)", w.get("doc"), ""), ("DOC (scaled, reference units)", w.get("doc_scaled"), ""),
+            ("certified lower bound", w.get("doc_lower"), ""), ("limited by", w.get("limiting_direction"), ""),
+            ("ACAI at hover", w.get("acai"), "N"), ("worst single-rotor-failure ACAI", w.get("acai_worst_failure"), "N"),
+            ("hover time", w.get("hover_endurance_min"), "min"), ("hover power (battery)", w.get("hover_power_w"), "W"),
+            ("usable energy", w.get("usable_energy_wh"), "Wh"), ("thrust / weight", w.get("thrust_to_weight"), ""),
+            ("hover throttle (seed model / chain)", w.get("hover_throttle"), ""),
+            ("full-throttle motor current", w.get("full_throttle_motor_current_a"), "A"),
+            ("full-throttle battery current", w.get("full_throttle_battery_current_a"), "A"),
+            ("battery current limit", w.get("battery_current_limit_a"), "A"), ("tip Mach at full throttle", w.get("tip_mach"), ""),
+            ("payload margin at the throttle limit", w.get("payload_kg"), "kg"), ("arm length", w.get("arm_length_m"), "m"),
+            ("vehicle diameter", w.get("diameter_m"), "m")]
+    for name, v, unit in figs:
+        if v is None:
+            continue
+        txt = v if isinstance(v, str) else f"{v:.4g}"
+        lines.append(f"  {name:<38s} {txt} {unit}".rstrip())
+    if w.get("inertia_kg_m2"):
+        lines.append(f"  {'inertia J_xx, J_yy, J_zz':<38s} " + ", ".join(f"{x:.4g}" for x in w["inertia_kg_m2"])
+                     + " kg m^2")
+    return lines
 
 
 def write_study_report(result, folder) -> Path:
@@ -72,6 +129,9 @@ def write_study_report(result, folder) -> Path:
                   + f", hover trim {st.trim}.")
     rep.heading("Winners (seed 002 Table 2 analogue)")
     rep.table(winners_table(result))
+    if any(x.screen_reasons for x in result.scenarios):
+        rep.heading("Rejected designs, by reason", level=3)
+        rep.table(rejected_table(result), caption="first failing check of each design (docs/optimization.md)")
 
     for sc in result.scenarios:
         m = "mass from parts" if sc.mass_kg is None else f"{sc.mass_kg:g} kg"
@@ -80,19 +140,21 @@ def write_study_report(result, folder) -> Path:
         if sc.front:
             rep.table(scenario_table(sc.front), caption="Pareto front (" + ", ".join(st.pareto) + ")")
 
-    # Pareto plot: DOC against the second objective, one panel per scenario (first six)
-    other = [o for o in st.pareto if o != "doc"][0]
+    # Pareto plot: the first objective against the second, one panel per scenario (first six)
+    yname, other = st.pareto[0], st.pareto[1]
     scen = [x for x in result.scenarios if x.rows][:6]
     if scen:
         fig, axes = plt.subplots(1, len(scen), figsize=(3.2 * len(scen), 3.0), squeeze=False)
         for ax, sc in zip(axes[0], scen):
             feas = [r for r in sc.rows if r["feasible"]]
-            ax.scatter([r[other] for r in feas], [r["doc"] for r in feas], s=8, c="0.6", label="evaluated")
-            ax.scatter([r[other] for r in sc.front], [r["doc"] for r in sc.front], s=14, c="C3", label="front")
+            ax.scatter([_num(r[other]) for r in feas], [_num(r[yname]) for r in feas], s=8, c="0.6",
+                       label="evaluated")
+            ax.scatter([_num(r[other]) for r in sc.front], [_num(r[yname]) for r in sc.front], s=14, c="C3",
+                       label="front")
             ax.set_xlabel(other)
             ax.set_title(("parts" if sc.mass_kg is None else f"{sc.mass_kg:g} kg") + f", t_r {sc.t_r:g} s",
                          fontsize=9)
-        axes[0][0].set_ylabel("DOC")
+        axes[0][0].set_ylabel(yname)
         axes[0][0].legend(fontsize=7)
         fig.tight_layout()
         rep.figure(fig, "pareto", "Evaluated designs and the Pareto front (designs pruned by bounds are "
@@ -133,9 +195,5 @@ def write_study_report(result, folder) -> Path:
     if first is not None:
         w = first.winner
         rep.heading("The winner's evaluation")
-        lines = [f"scenario: mass {first.mass_kg} kg, t_r = {first.t_r} s", f"group IDs: {_ids(w)}"]
-        for k in ("doc", "doc_lower", "doc_upper_bound", "acai", "hover_endurance_min", "payload_kg",
-                  "mass_kg", "hover_throttle", "arm_length_m", "diameter_m", "sigma_ss", "direction"):
-            lines.append(f"{k:20s} {w.get(k)}")
-        rep.preformatted("\n".join(lines))
+        rep.preformatted("\n".join(winner_lines(w, first.mass_kg, first.t_r)))
     return rep.write(folder)
