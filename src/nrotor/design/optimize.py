@@ -160,12 +160,14 @@ class StudyResult:
         st = self.study
         lines = [f"study {st.name}: {self.stats.get('designs', 0)} designs, "
                  f"{self.stats.get('feasible', 0)} pass the screening, {self.stats.get('doc_evaluations', 0)} DOC "
-                 f"evaluations, {self.stats.get('pruned', 0)} pruned by bounds; ranked by {st.primary}"]
+                 f"evaluations, {self.stats.get('pruned', 0)} " +
+                 ("pruned by bounds" if st.primary in ("doc", "doc_scaled") else
+                  "not needed (ranked below the top k or rejected by a bound)") + f"; ranked by {st.primary}"]
         for s in self.scenarios:
             m = "from parts" if s.mass_kg is None else f"{s.mass_kg:g} kg"
             lines.append("")
-            lines.append(f"mass {m}, t_r = {s.t_r:g} s: {s.n_feasible}/{s.n_designs} feasible, "
-                         f"{s.n_evaluated} DOC evaluated, {s.n_pruned} not evaluated (bounds or rank)")
+            lines.append(f"mass {m}, t_r = {s.t_r:g} s: {s.n_feasible}/{s.n_designs} pass, "
+                         f"{s.n_evaluated} DOC evaluated, {s.n_pruned} without a DOC (bounds or rank)")
             if s.screen_reasons:
                 lines.append("  rejected: " + ", ".join(f"{k} {v}" for k, v in
                                                          sorted(s.screen_reasons.items(), key=lambda kv: -kv[1])))

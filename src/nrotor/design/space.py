@@ -69,6 +69,10 @@ def _label(row, kind: str) -> str:
     return f"{kind} {row.get('id')}"
 
 
+#: Battery attributes a BatteryTable holds (one array each)
+_PACK_FIELDS = ("voltage_v", "capacity_c", "usable_charge_c", "resistance_ohm", "max_current_a", "mass_kg")
+
+
 @dataclass
 class BatteryTable:
     """Battery packs as arrays (one element per pack; SI)."""
@@ -93,20 +97,14 @@ class BatteryTable:
 
     @classmethod
     def from_frame(cls, df: pd.DataFrame, prefix: str = "", names=None, ids=None) -> "BatteryTable":
-        cols: dict[str, list] = {k: [] for k in ("voltage_v", "capacity_c", "usable_charge_c",
-                                                 "resistance_ohm", "max_current_a", "mass_kg")}
+        packs = []
         for _, row in df.iterrows():
             b = battery_from_row(row, prefix=prefix)
             if not b.mass_kg > 0:
                 raise InputError("a battery needs its mass (the mass budget counts it)",
                                  field=f"id {row.get('id')}, column {prefix}mass_g")
-            cols["voltage_v"].append(b.voltage_v)
-            cols["capacity_c"].append(b.capacity_c)
-            cols["usable_charge_c"].append(b.usable_charge_c)
-            cols["resistance_ohm"].append(b.resistance_ohm)
-            cols["max_current_a"].append(b.max_current_a)
-            cols["mass_kg"].append(b.mass_kg)
-        arr = {k: np.array(v, dtype=float) for k, v in cols.items()}
+            packs.append(b)
+        arr = {k: np.array([getattr(b, k) for b in packs], dtype=float) for k in _PACK_FIELDS}
         if names is None:
             names = [_label(r, "battery") for _, r in df.iterrows()]
         if ids is None:
@@ -163,9 +161,8 @@ class GroupTable:
         """From a ``groups`` sheet (SI DataFrame of :func:`~.catalog.load_catalog`)."""
         cols: dict[str, list] = {k: [] for k in (
             "c_t", "c_m", "k_e", "r_m", "i0", "inertia", "u_b", "radius_m", "motor_max_current_a",
-            "esc_r", "propulsor_mass_kg", "battery_charge_c", "battery_r", "battery_mass_kg",
-            "battery_max_current_a", "esc_max_current_a", "battery_capacity_c", "motor_mass_kg",
-            "prop_mass_kg", "esc_mass_kg", "blades")}
+            "esc_r", "propulsor_mass_kg", "esc_max_current_a", "motor_mass_kg", "prop_mass_kg", "esc_mass_kg",
+            "blades")}
         names: dict[str, list] = {"motor": [], "prop": [], "esc": [], "battery": []}
         for _, row in df.iterrows():
             c = group_components(row, model=propeller_model)
@@ -184,12 +181,7 @@ class GroupTable:
             cols["motor_max_current_a"].append(mot.max_current_a)
             cols["esc_r"].append(esc.resistance_ohm)
             cols["propulsor_mass_kg"].append(mot.mass_kg + prop.mass_kg + esc.mass_kg)
-            cols["battery_charge_c"].append(bat.usable_charge_c)
-            cols["battery_r"].append(bat.resistance_ohm)
-            cols["battery_mass_kg"].append(bat.mass_kg)
-            cols["battery_max_current_a"].append(bat.max_current_a)
             cols["esc_max_current_a"].append(esc.max_current_a)
-            cols["battery_capacity_c"].append(bat.capacity_c)
             cols["motor_mass_kg"].append(mot.mass_kg)
             cols["prop_mass_kg"].append(prop.mass_kg)
             cols["esc_mass_kg"].append(esc.mass_kg)
@@ -202,6 +194,10 @@ class GroupTable:
             names["battery"].append(f"group {gid} battery: {c['battery_voltage_v']:g} V, "
                                     f"{bat.capacity_c / 3.6:.0f} mAh, {bat.mass_kg * 1e3:.0f} g")
         arr = {k: np.array(v, dtype=float) for k, v in cols.items()}
+        packs = BatteryTable.from_frame(df, prefix="battery_", names=names["battery"], ids=df["id"])
+        arr.update(battery_charge_c=packs.usable_charge_c, battery_r=packs.resistance_ohm,
+                   battery_mass_kg=packs.mass_kg, battery_max_current_a=packs.max_current_a,
+                   battery_capacity_c=packs.capacity_c)
         return cls(ids=df["id"].to_numpy(dtype=np.int64), rho=float(rho),
                    kv_rpm_per_v=df["kv_rad_per_s_per_v"].to_numpy(dtype=float) * 30.0 / math.pi,
                    diameter_in=df["prop_diameter_m"].to_numpy(dtype=float) / 0.0254,
