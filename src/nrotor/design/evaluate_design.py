@@ -898,6 +898,8 @@ def design_model(study: Study, groups: GroupTable, ids: Sequence[int], mass_kg: 
 
 #: deterministic certification settings (no wall-clock budget: results must not depend on load)
 CERTIFY_OPTIONS = {"time_budget": math.inf, "max_tuples": 1_500_000}
+#: the quick certification the search prunes with (deterministic too; ~15x cheaper, weaker bounds)
+QUICK_CERTIFY_OPTIONS = {"time_budget": math.inf, "max_tuples": 200_000}
 
 
 def evaluate_design(context: dict, payload: dict) -> dict:
@@ -918,7 +920,8 @@ def evaluate_design(context: dict, payload: dict) -> dict:
     trim = payload.get("trim") or study.trim
     model, veh, f, B_f, sc = design_model(study, groups, payload["ids"], payload.get("mass_kg"), trim=trim)
     t_r = float(payload["t_r"])
-    opts = dict(CERTIFY_OPTIONS) if payload.get("certify") else {"certify": False}
+    cert = payload.get("certify")
+    opts = dict(QUICK_CERTIFY_OPTIONS if cert == "quick" else CERTIFY_OPTIONS) if cert else {"certify": False}
     if study.steps is not None:
         opts = {}
     from ..controllability.scaling import describe_direction, reference_deviations, scale_system, state_labels

@@ -89,10 +89,11 @@ LIBRARY_SIZE = 32
 
 def study_key(study: Study, groups: GroupTable) -> str:
     """Fingerprint of the study and its catalogue (a store belongs to exactly one)."""
-    from .evaluate_design import CERTIFY_OPTIONS
+    from .evaluate_design import CERTIFY_OPTIONS, QUICK_CERTIFY_OPTIONS
     h = hashlib.sha256(study.fingerprint().encode())
     h.update(groups.fingerprint_text().encode())
     h.update(repr(sorted(CERTIFY_OPTIONS.items())).encode())      # the lower bounds depend on them
+    h.update(repr(sorted(QUICK_CERTIFY_OPTIONS.items())).encode())
     return h.hexdigest()[:20]
 
 
@@ -233,6 +234,8 @@ class _Scenario:
     kind: str = "doc"             # the DOC that ranks ("doc" or "doc_scaled"); "" for other objectives
     extra: dict = field(default_factory=dict)       # cand position -> {"doc_scaled": ..} of the other DOC
     rejected_doc: set = field(default_factory=set)  # cand positions failing min_doc / min_doc_scaled
+    full_cert: set = field(default_factory=set)     # cand positions with the full certification
+    prev_top: set = field(default_factory=set)      # the top k of the previous round
 
 
 def _combos(study: Study, groups: GroupTable) -> np.ndarray:
@@ -340,6 +343,7 @@ def run_study(study: Study | str | Path | dict, *, backend: Any = "local", store
             _doc_constraint_prefilter(study, scen)
             _branch_and_bound(study, scen, st, context, backend, workers, progress, chunk_size, prune, stats)
             _pareto_phase(study, scen, st, context, backend, workers, progress, chunk_size, prune, stats)
+            _final_certify(study, scen, st, context, backend, workers, progress, chunk_size, stats)
             _other_doc(study, scen, st, context, backend, workers, progress, chunk_size, stats)
         else:
             _rank_by_metric(study, scen, st, context, backend, workers, progress, chunk_size, stats)
@@ -477,7 +481,9 @@ def _record(s: _Scenario, pos: int, res: dict, stats: dict, kind: str):
             stats["bound_violations"] += 1
             stats["bound_violation_max"] = max(stats.get("bound_violation_max", 0.0), res["doc"] / s.ub[pos] - 1)
     else:
-        s.certified[pos] = min(res["doc_lower"], s.results.get(pos, res)["doc"])
+        # every certification is a valid lower bound: keep the best
+        low = min(res["doc_lower"], s.results.get(pos, res)["doc"])
+        s.certified[pos] = max(s.certified.get(pos, -math.inf), low)
 
 
 def _branch_and_bound(study, scen, st, context, backend, workers, progress, chunk_size, prune, stats):
@@ -508,10 +514,17 @@ def _branch_and_bound(study, scen, st, context, backend, workers, progress, chun
             if prune and study.steps is None:
                 # certify the current top-k by value (lower bounds drive the pruning)
                 ranked = sorted(s.results, key=lambda p: (-s.results[p]["doc"], p))[:k]
+                # a new entrant gets the quick certification; a design still in the top k a round later
+                # the full one (churn costs 0.2 s a design, the lower bounds that prune are the tight ones)
                 for p in ranked:
                     if p not in s.certified:
+                        tasks.append((_task_key(s, p, "qcert"), _payload(s, p, certify="quick")))
+                        meta.append((s, p, "cert"))
+                    elif p in s.prev_top and p not in s.full_cert:
                         tasks.append((_task_key(s, p, "cert"), _payload(s, p, certify=True)))
                         meta.append((s, p, "cert"))
+                        s.full_cert.add(p)
+                s.prev_top = set(ranked)
         if not tasks:
             break
         stats.setdefault("round_log", []).append(
@@ -525,6 +538,30 @@ def _branch_and_bound(study, scen, st, context, backend, workers, progress, chun
         thr = _threshold(s, k) if prune else -math.inf
         s.pruned_by_bound = sum(1 for p in range(len(s.cand)) if p not in s.results and s.ub[p] < thr
                                 and p not in s.rejected_doc)
+
+
+def _final_certify(study, scen, st, context, backend, workers, progress, chunk_size, stats):
+    """The reported top-k get the full certification (the search used the quick one).
+
+    The branch and bound and the Pareto phase prune with lower bounds from the quick certification
+    (:data:`~.evaluate_design.QUICK_CERTIFY_OPTIONS`: 0.2-0.4 s a design, gaps 10-50 %); the designs a
+    user reads -- each scenario's top ``top_k`` -- are then certified with
+    :data:`~.evaluate_design.CERTIFY_OPTIONS` (~5 s a design, gaps 2-15 %).  Both are valid lower
+    bounds; each design keeps the larger.  Continuous-time DOC only (the N-step DOC is exact)."""
+    if study.steps is not None:
+        return
+    tasks, meta = [], []
+    for s in scen:
+        ok = [p for p in s.results if s.sc.feasible[int(s.cand[p])] and p not in s.rejected_doc]
+        for p in sorted(ok, key=lambda p: (-s.results[p]["doc"], p))[:study.top_k]:
+            if p in s.full_cert:
+                continue
+            s.full_cert.add(p)
+            tasks.append((_task_key(s, p, "cert"), _payload(s, p, certify=True)))
+            meta.append((s, p, "cert"))
+    if tasks:
+        out = _run(tasks, st, context, backend, workers, progress, chunk_size, stats, "certify")
+        _absorb(tasks, meta, out, study, stats)
 
 
 def _metric_array(study: Study, s: _Scenario, name: str):
@@ -562,7 +599,7 @@ def _pareto_phase(study, scen, st, context, backend, workers, progress, chunk_si
     if not scen:
         return
     s0 = scen[0]
-    if not prune or s0.kind not in study.pareto or any(
+    if not prune or not study.exact_front or s0.kind not in study.pareto or any(
             o != s0.kind and _metric_array(study, s0, o) is None for o in study.pareto):
         return          # without a bound for an objective the front is over the evaluated designs
     senses = [OBJECTIVE_SENSES[o] for o in study.pareto]
@@ -580,7 +617,7 @@ def _pareto_phase(study, scen, st, context, backend, workers, progress, chunk_si
             front = [feas[i] for i in np.flatnonzero(pareto_mask(ev, senses))]
             need_cert = [p for p in front if p not in s.certified]
             for p in need_cert:
-                tasks.append((_task_key(s, p, "cert"), _payload(s, p, certify=True)))
+                tasks.append((_task_key(s, p, "qcert"), _payload(s, p, certify="quick")))
                 meta.append((s, p, "cert"))
             if need_cert and study.steps is None:
                 continue

@@ -97,7 +97,7 @@ _KNOWN = {
     "constraints": ("max_hover_throttle", "motor_current", "esc_current", "battery_current",
                     "min_hover_endurance", "throttle_limit", "min_thrust_to_weight", "max_tip_mach",
                     "min_doc", "min_doc_scaled", "survive_rotor_failure", "max_mass"),
-    "objectives": ("primary", "pareto", "top_k"),
+    "objectives": ("primary", "pareto", "top_k", "exact_front"),
     "sensitivity": ("recovery_times", "designs", "trims"),
 }
 
@@ -162,6 +162,7 @@ class Study:
     primary: str = "doc"
     pareto: tuple = ("doc", "hover_endurance_min")
     top_k: int = 10
+    exact_front: bool = True
     sensitivity_recovery_times_s: tuple = ()
     sensitivity_designs: tuple = ()
     sensitivity_trims: tuple = ()
@@ -497,6 +498,7 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
         raise ob.error("pareto", "must list two or more distinct objectives of " + ", ".join(OBJECTIVES), par)
     kw["pareto"] = tuple(par)
     kw["top_k"] = int(ob.number("top_k", 10, integer=True, minimum=1, maximum=1000))
+    kw["exact_front"] = ob.boolean("exact_front", True)
     if kw["steps"] is not None and kw["primary"] == "doc_scaled":
         raise ob.error("primary", "doc_scaled is a continuous-time DOC (doc.steps = 0)", "doc_scaled")
 
