@@ -106,7 +106,14 @@ class BatteryTable:
             packs.append(b)
         arr = {k: np.array([getattr(b, k) for b in packs], dtype=float) for k in _PACK_FIELDS}
         if names is None:
-            names = [_label(r, "battery") for _, r in df.iterrows()]
+            # a pack is known by its configuration too (catalogues such as FAST-UAV's list one cell type in
+            # many series x parallel configurations under one name)
+            names = []
+            for (_, r), b in zip(df.iterrows(), packs):
+                lab = _label(r, "battery")
+                if "mah" not in lab.lower():
+                    lab += f" ({b.voltage_v:g} V, {b.capacity_c / 3.6:.0f} mAh)"
+                names.append(lab)
         if ids is None:
             ids = np.arange(1, len(df) + 1)
         return cls(ids=np.asarray(ids, dtype=np.int64), names=list(names), table=df, **arr)
