@@ -154,3 +154,25 @@ def test_cli_names_parts_reasons_and_mass_breakdown(tmp_path):
     # seed 002 Table 4 quads with the closed budget hover 16-28 min (flyeval, the seed's tool: 26-32 min)
     for r in [w] + sc["front"]:
         assert 10.0 < r["hover_endurance_min"] < 40.0
+
+
+def test_part_catalogue_errors_name_file_and_row(tmp_path):
+    # a motor without the outer diameter the rotor-inertia estimate needs; and grams labelled as kilograms
+    from nrotor.design.catalog import save_catalog, to_file_table
+    from nrotor.design.space import bundled_parts
+    m = bundled_parts("motors")
+    bad = m.copy()
+    bad.loc[2, "diameter_m"] = float("nan")
+    save_catalog(bad, tmp_path / "m.csv", "motors")
+    text = (EXAMPLES / "quad_real_parts_study.toml").read_text().replace('motors = "bundled"',
+                                                                          f'motors = "{tmp_path / "m.csv"}"')
+    (tmp_path / "s.toml").write_text(text)
+    s = load_study(tmp_path / "s.toml")
+    with pytest.raises(InputError) as e:
+        GroupTable.for_study(s)
+    assert e.value.file.endswith("m.csv") and "row 3" in e.value.field and "diameter" in str(e.value)
+    shown = to_file_table(m, "motors").rename(columns={"mass_g": "mass_kg"})
+    shown.to_csv(tmp_path / "m2.csv", index=False)
+    (tmp_path / "s2.toml").write_text(text.replace(str(tmp_path / "m.csv"), str(tmp_path / "m2.csv")))
+    with pytest.raises(InputError, match=r"mass_kg.*did you mean mass_g"):
+        GroupTable.for_study(load_study(tmp_path / "s2.toml"))

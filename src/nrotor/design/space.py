@@ -214,7 +214,8 @@ class GroupTable:
 
     @classmethod
     def from_parts(cls, motors: pd.DataFrame, propellers: pd.DataFrame, escs: pd.DataFrame,
-                   batteries: pd.DataFrame, rho: float, propeller_model: str = "eq8") -> "GroupTable":
+                   batteries: pd.DataFrame, rho: float, propeller_model: str = "eq8",
+                   sources: dict | None = None) -> "GroupTable":
         """Every motor x propeller x ESC as an option (motor-major), and the packs of ``batteries``.
 
         The component models are built once per catalogue row and combined by indexing, so a
@@ -224,9 +225,22 @@ class GroupTable:
                          ("batteries", batteries)):
             if len(df) == 0:
                 raise InputError(f"the {kind} catalogue has no rows", field=f"catalogue.{kind}")
-        mots = [motor_from_row(r) for _, r in motors.iterrows()]
-        props = [propeller_from_row(r, model=propeller_model, rho=rho) for _, r in propellers.iterrows()]
-        escs_m = [esc_from_row(r) for _, r in escs.iterrows()]
+        sources = sources or {}
+
+        def build(kind, df, make):
+            out = []
+            for i, (_, r) in enumerate(df.iterrows()):
+                try:
+                    out.append(make(r))
+                except InputError as err:       # name the catalogue file and its data row
+                    extra = {"value": err.value} if err.has_value else {}
+                    raise InputError(err.rule, file=err.file or sources.get(kind, f"<{kind} catalogue>"),
+                                     field=f"row {i + 1} ({err.field})", **extra) from None
+            return out
+
+        mots = build("motors", motors, motor_from_row)
+        props = build("propellers", propellers, lambda r: propeller_from_row(r, model=propeller_model, rho=rho))
+        escs_m = build("escs", escs, esc_from_row)
         for (_, r), e in zip(escs.iterrows(), escs_m):
             if not e.mass_kg > 0:
                 raise InputError("an ESC needs its mass (the mass budget counts it)",
@@ -276,8 +290,8 @@ class GroupTable:
         if study.uses_parts:
             paths = study.parts_paths()
             tabs = [load_parts(k, p) for k, p in zip(("motors", "propellers", "escs", "batteries"), paths)]
-            return cls.from_parts(*tabs, rho=study.air_density_kg_per_m3,
-                                  propeller_model=study.propeller_model)
+            return cls.from_parts(*tabs, rho=study.air_density_kg_per_m3, propeller_model=study.propeller_model,
+                                  sources=dict(zip(("motors", "propellers", "escs", "batteries"), paths)))
         path = study.catalogue_path()
         df = default_groups() if path == "default" else load_catalog(path, "groups")
         return cls.from_frame(df, study.air_density_kg_per_m3, propeller_model=study.propeller_model)
