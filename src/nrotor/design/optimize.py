@@ -176,12 +176,16 @@ class StudyResult:
                 lines.append("  no design passes" + (" (see the rejection counts above)" if s.screen_reasons
                                                      else ""))
                 continue
-            lines.append("  rank  design" + " " * 46 + "   DOC     DOC_sc  hover_min  T/W   mass_kg  batt_kg  feasible")
+            shown = ("doc", "doc_scaled", "hover_endurance_min", "thrust_to_weight", "mass_kg")
+            extra = "" if st.primary in shown else f"  {st.primary:>12s}"
+            lines.append("  rank  design" + " " * 46 + "   DOC     DOC_sc  hover_min  T/W   mass_kg  batt_kg"
+                         + extra + "  feasible")
             for i, r in enumerate(s.top):
                 lines.append(f"  {i + 1:>4d}  {_design_label(r)[:50]:<50s}  {_fmt(r['doc']):>8s} "
                              f"{_fmt(r['doc_scaled']):>8s}  {r['hover_endurance_min']:9.2f}  "
                              f"{r['thrust_to_weight']:4.2f}  {r['mass_kg']:7.3f}  "
-                             f"{r['mass_breakdown_kg']['battery']:7.3f}  "
+                             f"{r['mass_breakdown_kg']['battery']:7.3f}"
+                             + (f"  {_fmt(r.get(st.primary)):>12s}" if extra else "") + "  "
                              f"{'yes' if r['feasible'] else 'no (' + r['reason'] + ')'}")
             w = s.winner
             if w is not None:
