@@ -176,3 +176,32 @@ def test_part_catalogue_errors_name_file_and_row(tmp_path):
     (tmp_path / "s2.toml").write_text(text.replace(str(tmp_path / "m.csv"), str(tmp_path / "m2.csv")))
     with pytest.raises(InputError, match=r"mass_kg.*did you mean mass_g"):
         GroupTable.for_study(load_study(tmp_path / "s2.toml"))
+
+
+PER3 = Path(__file__).resolve().parents[2] / "shared" / "data" / "propellers" / "apc_per3"
+
+
+@pytest.mark.skipif(not PER3.is_dir(), reason="needs the shared APC PER3 files (../shared/data)")
+def test_measured_propeller_tables_in_the_screening(tmp_path):
+    # propeller_model = "table": every APC row flies on its PER3 table at its own speed (hover and full
+    # throttle are fixed points w = S(c_T(w), c_M(w))); the written winner, evaluated by nrotor.evaluate
+    # through speed_fixed_point, gives the same figures: both sides converge to 1e-13
+    text = (EXAMPLES / "quad_real_parts_study.toml").read_text().replace(
+        'propeller_model = "static"', f'propeller_model = "table"\npropeller_data = "{PER3}"')
+    (tmp_path / "s.toml").write_text(text)
+    s = load_study(tmp_path / "s.toml")
+    g = GroupTable.for_study(s)
+    assert g.speed_dependent
+    rows = np.array([[int(np.flatnonzero(np.array(g.prop_names) == "APC Propellers 14x5.5MR")[0]), 2]])
+    sc = screen(s, g, rows)
+    f = tmp_path / "w.toml"
+    f.write_text(design_vehicle_toml(s, g, sc, 0))
+    ev = nrotor.evaluate(nrotor.load_vehicle(f)).to_dict()
+    assert 'model = "table"' in f.read_text()
+    assert ev["hover"]["endurance_min"] == pytest.approx(sc.hover_endurance_min[0], rel=1e-9)
+    assert ev["full_throttle"]["motor_current_a"] == pytest.approx(sc.full_motor_current_a[0], rel=1e-9)
+    assert ev["full_throttle"]["total_thrust_n"] / ev["weight_n"] == pytest.approx(sc.thrust_to_weight[0], rel=1e-9)
+    # the table's coefficients differ from the static ones (taken at one rpm): the model matters
+    s2 = load_study(EXAMPLES / "quad_real_parts_study.toml")
+    sc2 = screen(s2, GroupTable.for_study(s2), rows)
+    assert sc2.hover_endurance_min[0] != pytest.approx(sc.hover_endurance_min[0], rel=1e-6)

@@ -95,6 +95,7 @@ def test_layout_errors(tmp_path, patch, field, rule):
     ("[constraints]\nmin_doc = 0.1\nmin_doc_scaled = 1.0\n", "constraints.min_doc_scaled", "not both"),
     ("[inertia]\nmodel = \"given\"\ninertia_kg_m2 = [1, 1, 3]\n", "inertia.inertia_kg_m2", "triangle"),
     ("[catalogue]\nmotors = \"bundled\"\n", "catalogue.propellers", "all four"),
+    ("[catalogue]\npropeller_model = \"table\"\n", "catalogue.propeller_model", "needs part catalogues"),
     ("[objectives]\npareto = [\"doc\", \"speed\"]\n", "objectives.pareto", "two or more distinct"),
     ("[sensitivity]\ntrims = [\"level\"]\n", "sensitivity.trims", "must be a list of"),
 ])

@@ -83,6 +83,10 @@ SCREEN_REASONS = ("mass", "size", "overlap", "trim", "hover_throttle", "hover_ch
                   "motor_current", "esc_current", "battery_current", "tip_mach", "endurance", "failure")
 #: reasons found after the screening (they need a DOC)
 DOC_REASONS = ("doc",)
+#: fixed point of table propellers' coefficients: stop when no c_T moves by more than this (relative)
+TABLE_RTOL = 1e-13
+#: and at most this many passes (C_T varies slowly with rpm: 5-15 suffice)
+TABLE_MAX_ITER = 60
 #: speed of sound for the tip Mach number, m/s (ISA sea level, 15 degC)
 SPEED_OF_SOUND_M_PER_S = 340.29
 
@@ -626,12 +630,24 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     pos[..., 0] = arm[:, None] * p1[None, :, 0]
     pos[..., 1] = arm[:, None] * p1[None, :, 1]
     pos[..., 2] = p1[None, :, 2]
-    Bf = effectiveness_from_geometry(pos, _unit_axes(study), spins, c_m / c_t)
-    # hover trim (eq. (6)); equal throttle uses each rotor's (A1) steady thrust
-    tr = hover_trim_batch(Bf, weight, trim, thrust_at_throttle=lambda sig: propulsor_thrust_at_throttle(
-        sig[:, None], c_t, c_m, k_e, k_e, r_m, u_b, check=False))
-    f, trim_ok = tr.thrusts_n, tr.ok
-    f0 = np.where(trim_ok[:, None], f, 0.0)
+    axes = _unit_axes(study)
+    for _ in range(TABLE_MAX_ITER if g.speed_dependent else 1):
+        Bf = effectiveness_from_geometry(pos, axes, spins, c_m / c_t)
+        # hover trim (eq. (6)); equal throttle uses each rotor's (A1) steady thrust
+        tr = hover_trim_batch(Bf, weight, trim, thrust_at_throttle=lambda sig: propulsor_thrust_at_throttle(
+            sig[:, None], c_t, c_m, k_e, k_e, r_m, u_b, check=False))
+        f, trim_ok = tr.thrusts_n, tr.ok
+        f0 = np.where(trim_ok[:, None], f, 0.0)
+        if not g.speed_dependent:
+            break
+        # measured tables: the coefficients at each rotor's hover speed, to the fixed point
+        # w = sqrt(T / c_T(w)) (as nrotor.model.components.powertrain.speed_fixed_point)
+        ct_new, cm_new = g.coefficients_at(idx, np.sqrt(f0 / c_t))
+        moved = np.max(np.abs(ct_new / c_t - 1.0)) if ct_new.size else 0.0
+        c_t, c_m = ct_new, cm_new
+        if moved <= TABLE_RTOL:
+            Bf = effectiveness_from_geometry(pos, axes, spins, c_m / c_t)
+            break
 
     # propulsor steady state (eqs. (11), (16)) and linearisation (eq. (15))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -676,6 +692,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     full_ib = np.zeros(N)
     ib_limit = np.full(N, np.inf)
     full_thrust = np.zeros((N, n))
+    full_omega = np.zeros((N, n))
     full_im = np.zeros((N, n))
     lim_thrust = np.zeros(N)
     hover_power = np.zeros(N)
@@ -696,8 +713,9 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
             thr = np.max(np.where(onp, sig_p, 0.0), axis=1)
             endurance = np.where(ex, np.minimum(endurance, np.where(ok, endurance_s(q_use[:, p], i_b) / 60.0,
                                                                    np.nan)), endurance)
-            full = _throttle_subset(1.0, ex & pre, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, onp)
-            part = _throttle_subset(study.throttle_limit, ex & pre, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, onp)
+            full = _throttle_subset(1.0, ex & pre, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, onp, g, idx)
+            part = _throttle_subset(study.throttle_limit, ex & pre, c_t, c_m, k_e, i0, r_m, r_e, ub_p, rb_p, onp,
+                                    g, idx)
         chain = np.where(ex, np.maximum(chain, np.where(ok, thr, np.inf)), chain)
         chain_ok &= ~ex | (ok & (thr <= 1.0))
         hover_ib = np.where(ex, np.maximum(hover_ib, np.where(ok, i_b, np.inf)), hover_ib)
@@ -708,6 +726,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
         full_ib = np.where(worse, full["i_b"], full_ib)
         ib_limit = np.where(worse, i_max[:, p], ib_limit)
         full_thrust = np.where(onp, full["thrust"], full_thrust)
+        full_omega = np.where(onp, full["omega"], full_omega)
         full_im = np.where(onp, full["i_m"], full_im)
         lim_thrust += np.where(ex, np.sum(part["thrust"], axis=1), 0.0)
         hover_power += np.where(ex, ub_p * np.where(ok, i_b, np.nan), 0.0)
@@ -716,7 +735,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     t2w = np.where(pre, np.sum(full_thrust, axis=1) / weight, np.nan)
     hover_throttle = np.where(trim_ok, np.max(sigma, axis=1), np.nan)
     current = np.where(trim_ok, np.max(i_m, axis=1), np.nan)
-    tip = np.max(np.sqrt(np.maximum(full_thrust, 0.0) / c_t) * radius, axis=1) / SPEED_OF_SOUND_M_PER_S
+    tip = np.max(full_omega * radius, axis=1) / SPEED_OF_SOUND_M_PER_S
     motor_lim = g.motor_max_current_a[idx]
     esc_lim = g.esc_max_current_a[idx] if g.esc_max_current_a is not None else np.full((N, n), np.inf)
     esc_lim = np.nan_to_num(esc_lim, nan=np.inf)
@@ -779,15 +798,26 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
                      acai=acai_v, acai_worst_failure=worst, B_f=Bf, full_thrust_n=full_thrust, packs=packs)
 
 
-def _throttle_subset(sigma, rows, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, on):
+def _throttle_subset(sigma, rows, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, on, g=None, idx=None):
     """:func:`~nrotor.model.components.powertrain.throttle_point` of the designs ``rows`` that have
-    this pack (zeros elsewhere)."""
+    this pack (zeros elsewhere); with table propellers at the fixed point of their coefficients."""
     N, n = c_t.shape
-    out = {"thrust": np.zeros((N, n)), "i_m": np.zeros((N, n)), "i_b": np.zeros(N)}
+    out = {"thrust": np.zeros((N, n)), "i_m": np.zeros((N, n)), "i_b": np.zeros(N), "omega": np.zeros((N, n))}
     sel = np.flatnonzero(rows)
     if len(sel):
-        tp = throttle_point(sigma, c_t[sel], c_m[sel], k_e[sel], i0[sel], r_m[sel], r_e[sel], u_b[sel],
-                            r_b[sel], on=on[sel])
+        ct, cm = c_t[sel], c_m[sel]
+        for _ in range(TABLE_MAX_ITER if g is not None and g.speed_dependent else 1):
+            tp = throttle_point(sigma, ct, cm, k_e[sel], i0[sel], r_m[sel], r_e[sel], u_b[sel], r_b[sel],
+                                on=on[sel])
+            if g is None or not g.speed_dependent:
+                break
+            ct_new, cm_new = g.coefficients_at(idx[sel], tp["omega"])
+            moved = np.max(np.abs(ct_new / ct - 1.0))
+            ct, cm = ct_new, cm_new
+            if moved <= TABLE_RTOL:
+                tp = throttle_point(sigma, ct, cm, k_e[sel], i0[sel], r_m[sel], r_e[sel], u_b[sel], r_b[sel],
+                                    on=on[sel])
+                break
         for k in out:
             out[k][sel] = tp[k]
     return out

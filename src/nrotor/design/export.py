@@ -17,6 +17,7 @@ options cannot be written (``InputError``).
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -62,7 +63,8 @@ def design_vehicle_toml(study, groups, sc, i: int, name: str | None = None) -> s
         t = groups.table
         mrow, prow, erow = t["motors"].iloc[im], t["propellers"].iloc[ip], t["escs"].iloc[ie]
         motor, esc = motor_from_row(mrow), esc_from_row(erow)
-        prop = propeller_from_row(prow, model=study.propeller_model, rho=rho)
+        prop = groups.prop_models[ip] if groups.speed_dependent else \
+            propeller_from_row(prow, model=study.propeller_model, rho=rho)
         labels = {"motor": groups.motor_names[row], "propeller": groups.prop_names[row],
                   "esc": groups.esc_names[row], "battery": groups.batteries.names[combo[nd]]}
         b_table = groups.batteries
@@ -102,7 +104,13 @@ def design_vehicle_toml(study, groups, sc, i: int, name: str | None = None) -> s
     L += ["[environment]", "altitude_m = 0.0",
           f"temperature_c = {_g(temp_c)}           # ISA sea-level pressure: air density {rho:g} kg/m^3", ""]
     L += ["[propeller]", f"name = {_q(labels['propeller'])}"]
-    if study.propeller_model == "static":
+    if study.propeller_model == "table" and prop.kind == "table":
+        from .space import propeller_data_path
+        base = study.propeller_data or (None if study.parts_paths()[1] == "bundled" else
+                                        str(Path(study.parts_paths()[1]).parent))
+        L += ['model = "table"', f"data_file = {_q(propeller_data_path(prow, base).resolve())}",
+              'extrapolation = "clamp"']
+    elif study.propeller_model in ("static", "table"):
         ct, cm = (float(np.asarray(x)) for x in prop.coefficients(0.0, rho))
         L += ['model = "constant"', f"c_t_n_per_rad2_s2 = {_g(ct)}", f"c_m_n_m_per_rad2_s2 = {_g(cm)}",
               f"reference_density_kg_per_m3 = {_g(rho)}"]

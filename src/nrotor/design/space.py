@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from importlib import resources
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -56,6 +57,43 @@ def bundled_parts(kind: str) -> pd.DataFrame:
 def load_parts(kind: str, path: str) -> pd.DataFrame:
     """A part catalogue: ``"bundled"`` or a CSV path (nrotor's schema, :mod:`.catalog`)."""
     return bundled_parts(kind) if path == "bundled" else load_catalog(path, kind)
+
+
+def _table_propeller(row, base):
+    """A measured-table propeller (UIUC static or APC PER3) from a ``propellers`` row's ``data_file``.
+
+    The file is found as given (absolute), else in ``base`` (the study's ``propeller_data`` folder, or
+    the propellers catalogue's own folder).  Diameter, pitch, blades and mass come from the row."""
+    from ..model.components import TablePropeller
+    path = propeller_data_path(row, base)
+    blades = row.get("blades")
+    mass = row.get("mass_kg")
+    return TablePropeller.from_file(path, diameter_m=float(row["diameter_m"]), pitch_m=float(row["pitch_m"]),
+                                    blades=int(blades) if blades == blades and blades is not None else 2,
+                                    mass_kg=float(mass) if mass == mass and mass is not None else None)
+
+
+def _has_data_file(row) -> bool:
+    v = row.get("data_file")
+    return isinstance(v, str) and bool(v.strip())
+
+
+def propeller_data_path(row, base) -> Path:
+    """The data file of a ``propellers`` row: as given if absolute, else in ``base``."""
+    name = row.get("data_file")
+    if not isinstance(name, str) or not name.strip():
+        raise InputError("propeller_model = \"table\" needs the row's data_file (a UIUC static or APC PER3 file)",
+                         field=f"id {row.get('id')}, column data_file")
+    path = Path(name.strip())
+    if not path.is_absolute():
+        if base is None:
+            raise InputError("data_file is relative: give [catalogue] propeller_data = \"FOLDER\"",
+                             field=f"id {row.get('id')}, column data_file", value=name)
+        path = Path(base) / path
+    if not path.is_file():
+        raise InputError(f"data file not found ({path})", field=f"id {row.get('id')}, column data_file",
+                         value=name)
+    return path
 
 
 def _label(row, kind: str) -> str:
@@ -159,6 +197,24 @@ class GroupTable:
     battery_names: list = field(default_factory=list)
     batteries: BatteryTable | None = None
     table: Any = None             #: the SI DataFrame (group sheet) or the part tables (dict)
+    prop_index: np.ndarray = None  #: propeller row of each option (part catalogues)
+    prop_models: list = None      #: the propellers, when their coefficients depend on the speed (tables)
+
+    @property
+    def speed_dependent(self) -> bool:
+        """Whether the propellers' C_T, C_P depend on the speed (measured tables)."""
+        return self.prop_models is not None
+
+    def coefficients_at(self, rows: np.ndarray, omega: np.ndarray):
+        """``c_T, c_M`` of the options ``rows`` at the speeds ``omega`` (same shape), from each
+        propeller's table (:meth:`nrotor.model.components.Propeller.coefficients`)."""
+        pi = self.prop_index[rows]
+        ct = np.empty(np.shape(omega))
+        cm = np.empty(np.shape(omega))
+        for k in np.unique(pi):
+            sel = pi == k
+            ct[sel], cm[sel] = self.prop_models[int(k)].coefficients(np.asarray(omega)[sel], self.rho)
+        return ct, cm
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -215,7 +271,7 @@ class GroupTable:
     @classmethod
     def from_parts(cls, motors: pd.DataFrame, propellers: pd.DataFrame, escs: pd.DataFrame,
                    batteries: pd.DataFrame, rho: float, propeller_model: str = "eq8",
-                   sources: dict | None = None) -> "GroupTable":
+                   sources: dict | None = None, data_dir: str | None = None) -> "GroupTable":
         """Every motor x propeller x ESC as an option (motor-major), and the packs of ``batteries``.
 
         The component models are built once per catalogue row and combined by indexing, so a
@@ -239,7 +295,15 @@ class GroupTable:
             return out
 
         mots = build("motors", motors, motor_from_row)
-        props = build("propellers", propellers, lambda r: propeller_from_row(r, model=propeller_model, rho=rho))
+        if propeller_model == "table":
+            base = Path(data_dir) if data_dir else (Path(sources["propellers"]).parent if sources.get(
+                "propellers") not in (None, "bundled") else None)
+            # the measured table where the row has one, else the row's static coefficients
+            props = build("propellers", propellers, lambda r: _table_propeller(r, base) if _has_data_file(r)
+                          else propeller_from_row(r, model="static", rho=rho))
+        else:
+            props = build("propellers", propellers,
+                          lambda r: propeller_from_row(r, model=propeller_model, rho=rho))
         escs_m = build("escs", escs, esc_from_row)
         for (_, r), e in zip(escs.iterrows(), escs_m):
             if not e.mass_kg > 0:
@@ -283,7 +347,8 @@ class GroupTable:
             motor_names=[mnames[i] for i in im], prop_names=[pnames[i] for i in ip],
             esc_names=[enames[i] for i in ie], battery_names=[], batteries=bt,
             table={"motors": motors, "propellers": propellers, "escs": escs, "batteries": batteries,
-                   "index": np.stack([im, ip, ie], axis=1)})
+                   "index": np.stack([im, ip, ie], axis=1)},
+            prop_index=ip, prop_models=props if propeller_model == "table" else None)
 
     @classmethod
     def for_study(cls, study) -> "GroupTable":
@@ -291,7 +356,8 @@ class GroupTable:
             paths = study.parts_paths()
             tabs = [load_parts(k, p) for k, p in zip(("motors", "propellers", "escs", "batteries"), paths)]
             return cls.from_parts(*tabs, rho=study.air_density_kg_per_m3, propeller_model=study.propeller_model,
-                                  sources=dict(zip(("motors", "propellers", "escs", "batteries"), paths)))
+                                  sources=dict(zip(("motors", "propellers", "escs", "batteries"), paths)),
+                                  data_dir=study.propeller_data)
         path = study.catalogue_path()
         df = default_groups() if path == "default" else load_catalog(path, "groups")
         return cls.from_frame(df, study.air_density_kg_per_m3, propeller_model=study.propeller_model)

@@ -89,7 +89,7 @@ _KNOWN = {
     "mass": ("targets", "from_parts", "frame", "frame_fraction", "payload", "avionics", "avionics_fraction",
              "battery", "battery_specific_energy", "battery_usable_fraction"),
     "inertia": ("model", "inertia"),
-    "catalogue": ("groups", "motors", "propellers", "escs", "batteries", "propeller_model", "ids",
+    "catalogue": ("groups", "motors", "propellers", "escs", "batteries", "propeller_model", "propeller_data", "ids",
                   "air_density") + tuple(f"ids_{i}" for i in range(1, 10)),
     "search": ("mode", "designs"),
     "doc": ("recovery_times", "steps", "trim", "reference_position", "reference_angle",
@@ -139,6 +139,7 @@ class Study:
     groups_source: str = "default"
     parts_sources: tuple = ()                  # (motors, propellers, escs, batteries) when not a group sheet
     propeller_model: str = "eq8"
+    propeller_data: str | None = None          # folder of the propellers' data files (model "table")
     group_ids: tuple = ()                      # per group: tuple of allowed IDs (empty = all)
     air_density_kg_per_m3: float = 1.293
     mode: str = "enumerate"
@@ -409,7 +410,21 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
             if not pth.is_file():
                 raise cat.error("groups", "catalogue file not found (paths are relative to the study file)",
                                 kw["groups_source"])
-    kw["propeller_model"] = cat.string("propeller_model", "eq8", choices=("eq8", "static"))
+    kw["propeller_model"] = cat.string("propeller_model", "eq8", choices=("eq8", "static", "table"))
+    if kw["propeller_model"] == "table":
+        if not given_parts:
+            raise cat.error("propeller_model", "\"table\" needs part catalogues (a propellers catalogue with "
+                            "data_file columns)", "table")
+        d = cat.string("propeller_data", None)
+        if d is not None:
+            pth = Path(d)
+            if not pth.is_absolute() and base_dir:
+                pth = Path(base_dir) / pth
+            if not pth.is_dir():
+                raise cat.error("propeller_data", "folder not found (relative to the study file)", d)
+            kw["propeller_data"] = str(pth)
+    elif cat.has("propeller_data"):
+        raise cat.error("propeller_data", "only used with propeller_model = \"table\"", cat.raw("propeller_data"))
     kw["air_density_kg_per_m3"] = cat.quantity("air_density", "density", 1.293, positive=True)
     ids_all = _positive_list(cat, "ids", "ID", integer=True) if cat.has("ids") else ()
     if given_parts and (ids_all or any(cat.has(f"ids_{g}") for g in range(1, 10))):
