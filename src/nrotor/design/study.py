@@ -12,21 +12,29 @@ the rule.  The schema (all tables optional except ``[layout]``, ``[mass]`` and
                    groups = [1, 1, 1, 1, 2, 2]      propulsor group of each rotor (n_d = max)
     [size]         max_diameter_m = 1.5, diameter_of = "hubs" | "tips",
                    arm_length = "max" | arm_length_m = 0.6, clearance_m = 0.0
-    [mass]         targets_kg = [10, 12]  (the seed's "desired masses")
-                   or from_parts = true with frame_kg, payload_kg
-    [inertia]      model = "disk" (seed 002 §V: the vehicle is a uniform disk of the
-                   vehicle diameter: J_xx = J_yy = m d^2/16, J_zz = m d^2/8)
+    [mass]         targets_kg = [10, 12]  (the seed's "desired masses"; the battery gets what the budget
+                   leaves) or from_parts = true; frame_kg | frame_fraction, payload_kg, avionics_kg |
+                   avionics_fraction, battery = "budget" | "catalogue", battery_specific_energy_wh_per_kg,
+                   battery_usable_fraction
+    [inertia]      model = "parts" (hub masses, frame arms; default), "disk" (seed 002 §V: a uniform disk
+                   of the vehicle diameter: J_xx = J_yy = m d^2/16, J_zz = m d^2/8)
                    or model = "given" with inertia_kg_m2 = [J_xx, J_yy, J_zz]
-    [catalogue]    groups = "default" | "path/to/groups.csv" (relative to the study file)
+    [catalogue]    groups = "default" | "path/to/groups.csv" (relative to the study file), or
+                   motors, propellers, escs, batteries = "bundled" | "path.csv" (part catalogues);
+                   propeller_model = "eq8" | "static" | "table", propeller_data = "FOLDER";
                    ids = [...] (restrict every group to these IDs), or ids_1 = [...], ids_2 = ...
                    air_density_kg_per_m3 = 1.293 (seed 002 §III.B.1)
     [search]       mode = "enumerate" (every combination, Algorithm 1) | "list"
-                   designs = [[118, 244], ...] (mode "list": one ID per group)
+                   designs = [[118, 244], ...] (mode "list": one ID per group, then the battery ID)
     [doc]          recovery_times_s = [0.05, 0.1, 0.5], steps = 0 (0 = continuous time),
-                   trim = "least_squares" | "equal_throttle" | "equal_thrust"
-    [constraints]  max_hover_throttle = 1.0, motor_current = true, battery_current = false,
-                   min_hover_endurance_min = 20.0, throttle_limit = 0.8 (for the payload)
-    [objectives]   primary = "doc", pareto = ["doc", "hover_endurance_min"], top_k = 10
+                   trim = "least_squares" | "equal_throttle" | "equal_thrust",
+                   reference_position_m, reference_angle_deg, reference_velocity_m_per_s,
+                   reference_rate_deg_per_s (the references of doc_scaled)
+    [constraints]  max_hover_throttle = 1.0, motor_current / esc_current / battery_current =
+                   "full_throttle" (default) | "hover" | "none", min_thrust_to_weight,
+                   min_hover_endurance_min, max_tip_mach, max_mass_kg, min_doc, min_doc_scaled,
+                   survive_rotor_failure, throttle_limit = 0.8 (for the payload)
+    [objectives]   primary = any of OBJECTIVES, pareto = [two or more], top_k = 10, exact_front = true
     [sensitivity]  recovery_times_s = [...], designs = [[...], ...], trims = [...]
 
 Choices (documented in ``docs/optimization.md``):
@@ -149,9 +157,9 @@ class Study:
     trim: str = "least_squares"
     reference_deviations: tuple = (1.0, math.radians(10.0), 1.0, math.radians(30.0))   # m, rad, m/s, rad/s
     max_hover_throttle: float = 1.0
-    motor_current: str = "none"
-    esc_current: str = "none"
-    battery_current: str = "none"
+    motor_current: str = "full_throttle"
+    esc_current: str = "full_throttle"
+    battery_current: str = "full_throttle"
     min_hover_endurance_min: float | None = None
     throttle_limit: float = 0.8
     min_thrust_to_weight: float | None = None
@@ -475,7 +483,7 @@ def study_from_dict(data: dict, source: str | None = None, base_dir: str | None 
     kw["max_hover_throttle"] = co.number("max_hover_throttle", 1.0, positive=True, maximum=1.0)
     for part in ("motor", "esc", "battery"):
         key = f"{part}_current"
-        v = co.raw(key, "none")
+        v = co.raw(key, "full_throttle")
         if v is True:
             v = "full_throttle"
         elif v is False:
