@@ -1,8 +1,9 @@
 """``nrotor optimize STUDY.toml [--scheduler ADDR] [--store PATH] [--report DIR] [--json] [--no-prune] [--steps N]``.
 
 Runs a study (:func:`nrotor.design.optimize.run_study`): seed 002 Algorithm 1 over
-the study's catalogue with screening, pruning by DOC bounds, top-k, Pareto front
-and sensitivity.  Prints the ranked table of every scenario (mass x t_r); with
+the study's catalogue with the closed mass budget, screening, pruning by DOC bounds, top-k,
+Pareto front and sensitivity; any primary objective.  ``--write-winner FILE`` writes the winner
+as a vehicle file.  Prints the ranked table of every scenario (mass x t_r); with
 ``--json`` one JSON object with each scenario's winner and front.  The results
 stream into a SQLite store (``--store``; default ``STUDY.results.sqlite`` beside
 the study file), so a killed run started again with the same store resumes.
@@ -21,8 +22,11 @@ from ..io.errors import InputError
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "optimize", help="optimise the propulsion system over a catalogue (seed 002 Algorithm 1)",
-        description="Enumerate the study's designs, screen them, rank them by degree of controllability "
-                    "(pruning by bounds), and report the winner, top-k, Pareto front and sensitivity.")
+        description="Enumerate the study's designs (catalogue groups, or motors x propellers x ESCs x batteries), "
+                    "screen them with the closed mass budget and the study's constraints, rank them by the "
+                    "study's primary objective (the DOC by default, pruning by bounds), and report the "
+                    "winner's parts and mass breakdown, the top-k, the Pareto front, the rejected designs by "
+                    "reason and the sensitivity.")
     p.add_argument("study", metavar="STUDY.toml", help="study file (see docs/optimization.md)")
     p.add_argument("--scheduler", metavar="ADDR", default=None,
                    help="Dask scheduler address tcp://HOST:PORT (default: local processes)")
