@@ -205,3 +205,25 @@ def test_measured_propeller_tables_in_the_screening(tmp_path):
     s2 = load_study(EXAMPLES / "quad_real_parts_study.toml")
     sc2 = screen(s2, GroupTable.for_study(s2), rows)
     assert sc2.hover_endurance_min[0] != pytest.approx(sc.hover_endurance_min[0], rel=1e-6)
+
+
+def test_rank_by_hover_time_under_a_scaled_doc_minimum():
+    # primary = hover time with min_doc_scaled: the winner is the longest-hovering screened design whose
+    # scaled DOC reaches the minimum; every screened design that hovers longer was rejected for its DOC
+    # (by its upper bound, or by its computed value), checked here design by design
+    from nrotor.design.evaluate_design import evaluate_design
+    from nrotor.design.optimize import run_study
+    s = load_study(EXAMPLES / "quad_real_parts_study.toml")
+    r = run_study(s, backend="serial", progress=False)
+    sc_res = r.scenarios[0]
+    w = sc_res.winner
+    assert w["doc_scaled"] >= s.min_doc_scaled and w["feasible"]
+    assert sc_res.screen_reasons["doc"] >= 1
+    g = GroupTable.for_study(s)
+    sc = screen(s, g, _combos(s, g))
+    better = np.flatnonzero(sc.feasible & (sc.hover_endurance_min > w["hover_endurance_min"] * (1 + 1e-12)))
+    assert 1 <= len(better) <= sc_res.screen_reasons["doc"]     # the walk went on to fill the top k
+    for i in better:
+        d = evaluate_design({"study": s, "groups": g}, {"ids": [int(x) for x in sc.ids[i]], "mass_kg": None,
+                                                        "t_r": 0.5, "certify": False, "scaled": True})
+        assert d["doc"] < s.min_doc_scaled
