@@ -247,7 +247,9 @@ def test_warnings(edits, expected):
 
 def test_cannot_hover_gives_null_endurance_but_no_exception():
     ev = evaluate(_vehicle(mass__total_kg=4.5))
-    assert not ev.hover.feasible and ev.max_tilt_deg is None and ev.max_payload_kg < 0
+    # 4.5 kg on the reference parts: no payload or tilt figures for a vehicle that cannot hover
+    assert not ev.hover.feasible and ev.max_tilt_deg is None and ev.max_payload_kg is None
+    assert "throttle" in ev.hover.reason and "cannot hover: " + ev.hover.reason in str(ev)
     d = ev.to_dict()
     assert d["hover"]["endurance_min"] is None and d["max_speed_m_per_s"] is None
 

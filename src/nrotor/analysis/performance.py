@@ -216,6 +216,7 @@ class HoverPoint:
     thrust_per_power_g_per_w: float
     endurance_min: float
     per_rotor: dict = field(default_factory=dict)
+    reason: str = ""              #: why the vehicle cannot hover ("" when it can)
 
     def to_dict(self) -> dict:
         return _clean({f.name: getattr(self, f.name) for f in fields(self)})
@@ -300,7 +301,7 @@ class Evaluation:
             ("rotors / mass / weight", f"{self.n_rotors} / {self.mass_kg:.3f} kg / {self.weight_n:.2f} N"),
             ("air density / temperature", f"{self.air_density_kg_per_m3:.4f} kg/m^3 / {self.temperature_c:.1f} C"),
             ("", ""),
-            ("HOVER" + ("" if h.feasible else " (NOT POSSIBLE)"), ""),
+            ("HOVER", "" if h.feasible else f"cannot hover: {h.reason}"),
             ("thrust per rotor", num(h.thrust_n, ".3f") + " N"),
             ("speed", num(h.speed_rpm, ".0f") + " rpm"),
             ("torque", num(h.torque_n_m, ".4f") + " N m"),
@@ -436,11 +437,24 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
     h = _rotor_chain(pt, f, battery_sag)
     sig = h["sigma"]
     battery_ok = bool(h["battery_ok"])
-    feasible = battery_ok and bool(np.all(sig <= 1.0))
-    i_b, u_e = float(h["i_b"]), float(h["u_e"])
+    feasible = battery_ok and bool(np.all(sig <= 1.0)) and bool(np.all(sig > 0.0))
+    if not battery_ok:
+        reason = ("the battery cannot deliver the hover power: its internal resistance "
+                  f"({bat.resistance_ohm:g} ohm) and the other loads ({pt.other_current_a:g} A) leave no "
+                  f"operating point with a positive ESC input voltage (pack {bat.voltage_v:g} V)")
+    elif not np.all(sig <= 1.0):
+        reason = f"hover throttle {float(sig.max()):.3f} > 1"
+    elif not np.all(sig > 0.0):
+        reason = f"hover throttle {float(sig.min()):.3f} <= 0"
+    else:
+        reason = ""
+    nan = float("nan")
+    i_b, u_e = (float(h["i_b"]), float(h["u_e"])) if battery_ok else (nan, nan)
     mech = float(np.sum(h["torque"] * h["omega"]))
     esc_in_power = u_e * float(np.sum(h["i_esc"]))
-    endurance = float(bat.endurance_s(i_b)) / 60.0 if feasible else float("nan")
+    endurance = float(bat.endurance_s(i_b)) / 60.0 if feasible else nan
+    if not battery_ok:
+        sig = np.full_like(np.asarray(sig, dtype=float), nan)
     hover = HoverPoint(
         feasible=feasible, thrust_n=float(f[k]), speed_rad_per_s=float(h["omega"][k]),
         speed_rpm=float(h["omega"][k]) * RPM, torque_n_m=float(h["torque"][k]),
@@ -449,13 +463,13 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         power_w=u_e * i_b, mechanical_power_w=mech, efficiency=mech / esc_in_power,
         thrust_per_power_g_per_w=W / G0 * 1000.0 / (u_e * i_b), endurance_min=endurance,
         per_rotor={"thrust_n": f, "speed_rpm": h["omega"] * RPM, "throttle": sig,
-                   "motor_current_a": h["i_m"]})
+                   "motor_current_a": h["i_m"]}, reason=reason)
 
     full = _throttle_point(pt, 1.0, n, battery_sag)
     lim = _throttle_point(pt, throttle_limit, n, battery_sag)
     ratio = lim.thrust_n / float(f[k])          # how far the hover pattern can be scaled
-    max_payload = (ratio - 1.0) * W / G0
-    max_tilt = math.degrees(math.acos(1.0 / ratio)) if ratio >= 1.0 else None
+    max_payload = (ratio - 1.0) * W / G0 if feasible else None
+    max_tilt = math.degrees(math.acos(1.0 / ratio)) if ratio >= 1.0 and feasible else None
 
     # forward flight
     ff = None
@@ -466,9 +480,7 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
 
     # warnings
     if not feasible:
-        why = ("the battery cannot deliver the hover power" if not battery_ok
-               else f"hover throttle {float(sig.max()):.3f} > 1")
-        warnings.append(f"cannot hover: {why} (full-throttle thrust {full.total_thrust_n:.2f} N, "
+        warnings.append(f"cannot hover: {reason} (full-throttle thrust {full.total_thrust_n:.2f} N, "
                         f"weight {W:.2f} N)")
     elif sig.max() > throttle_limit:
         warnings.append(f"hover throttle {float(sig.max()):.3f} is above the throttle limit {throttle_limit:g}")

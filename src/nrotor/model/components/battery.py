@@ -85,7 +85,11 @@ def battery_point(esc_power_w, u_b, r_b, i_other=0.0, battery_sag=True):
     ok = disc >= 0
     with np.errstate(invalid="ignore"):
         i_b = np.where(ok, 2.0 * c / (beta + np.sqrt(np.where(ok, disc, 0.0))), np.nan)
-    return i_b, battery_terminal_voltage(u_b, i_b, r_b), ok
+        u_e = battery_terminal_voltage(u_b, i_b, r_b)
+        # a root with the terminal voltage at or below zero (the other loads alone pull the pack down:
+        # R_b I_other >= U_b) is no operating point: the ESCs cannot draw power from a non-positive voltage
+        ok = ok & (u_e > 0)
+    return np.where(ok, i_b, np.nan), np.where(ok, u_e, np.nan), ok
 
 
 @dataclass(frozen=True)

@@ -323,7 +323,7 @@ def uniform_throttle_point(sigma, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_
     n = np.asarray(n_rotors, dtype=float)
     if battery_sag:
         r_s = r_m + r_e + n * r_b * s * s
-        u_supply = u_b - r_b * i_other
+        u_supply = np.maximum(u_b - r_b * i_other, 0.0)    # other loads cannot pull the supply below 0
     else:
         r_s = r_m + r_e + 0.0 * s
         u_supply = u_b
@@ -334,7 +334,7 @@ def uniform_throttle_point(sigma, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_
     u_m = motor_voltage(w, i_m, k_e, r_m)
     i_esc = esc_input_current(s, i_m)
     i_b = n * i_esc + i_other
-    u_e = battery_terminal_voltage(u_b, i_b, r_b) if battery_sag else u_b + 0.0 * i_b
+    u_e = np.maximum(battery_terminal_voltage(u_b, i_b, r_b), 0.0) if battery_sag else u_b + 0.0 * i_b
     return {"omega": w, "thrust": rotor_thrust(w, c_t), "torque": torque, "i_m": i_m, "u_m": u_m,
             "i_esc": i_esc, "i_b": i_b, "u_e": u_e}
 
@@ -396,7 +396,7 @@ def throttle_point(sigma, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, on
         di = np.where(w > 0, 2.0 * c_m * w / k_e * (k_e * s / r_s) / (2.0 * c_m * w + b), s / r_s)
         return w, np.where(mask, i_m, 0.0), np.where(mask, di, 0.0)
 
-    hi = np.broadcast_to(u_b - r_b * i_other, shape[:-1]).astype(float).copy()
+    hi = np.broadcast_to(np.maximum(u_b - r_b * i_other, 0.0), shape[:-1]).astype(float).copy()
     u_e = hi.copy()
     for _ in range(iterations):
         _, i_m, di = currents(u_e)

@@ -1,0 +1,63 @@
+"""No impossible operating point is printed as feasible (issues 10 item 4, 11 item 4).
+
+Property test over plausible and implausible variations of the reference quad: battery resistance from 0 to
+2 kohm, other loads from 0 to 5 kA, pack voltage, mass.  Whatever the inputs, a hover reported feasible has a
+throttle in (0, 1], a positive ESC input voltage, positive power and a finite positive endurance, and one
+reported infeasible says why, in the text and in the JSON, with no throttle, voltage or endurance numbers.
+"""
+
+import json
+import tomllib
+from pathlib import Path
+
+import math
+from hypothesis import given, settings, strategies as st
+
+import nrotor
+from nrotor.model.vehicle import Vehicle
+
+REF = tomllib.loads((Path(__file__).resolve().parents[1] / "examples" / "reference_quad.toml").read_text())
+
+
+def _vehicle(r_b, i_other, u_b, mass):
+    d = json.loads(json.dumps(REF))
+    d["battery"]["resistance_ohm"] = r_b
+    d["battery"]["voltage_v"] = u_b
+    d["performance"]["other_current_a"] = i_other
+    d["mass"]["total_kg"] = mass
+    return Vehicle.from_dict(d)
+
+
+@settings(max_examples=120, deadline=None)
+@given(r_b=st.one_of(st.just(0.0), st.floats(1e-4, 2000.0)), i_other=st.floats(0.0, 5000.0),
+       u_b=st.floats(3.7, 50.0), mass=st.floats(0.3, 6.0))
+def test_hover_is_possible_or_says_why(r_b, i_other, u_b, mass):
+    ev = nrotor.evaluate(_vehicle(r_b, i_other, u_b, mass))
+    h = ev.hover
+    d = ev.to_dict()["hover"]
+    text = str(ev)
+    if h.feasible:
+        assert 0.0 < h.throttle <= 1.0
+        assert h.battery_voltage_v > 0.0 and h.power_w > 0.0 and h.battery_current_a > 0.0
+        assert math.isfinite(h.endurance_min) and h.endurance_min > 0.0
+        assert h.reason == "" and "cannot hover" not in text
+        # the pack feeds the other loads too: I_b >= I_other, so t <= Q_u / I_other
+        q_u = (5000.0 - 1000.0) * 3.6                       # the reference quad's usable 4000 mAh
+        if i_other > 0:
+            assert h.endurance_min * 60.0 <= q_u / i_other * (1 + 1e-12)
+        assert h.battery_current_a >= i_other
+    else:
+        assert h.reason and d["feasible"] is False and d["reason"] == h.reason
+        assert "cannot hover: " + h.reason in text
+        assert d["endurance_min"] is None and ev.max_payload_kg is None
+        assert d["throttle"] is None or d["throttle"] > 1.0     # a throttle above 1 is shown: it is the reason
+
+
+def test_the_issue_cases():
+    # battery resistance 1000 ohm: was throttle -0.029, battery -224 V, endurance 1016 min, exit 0
+    ev = nrotor.evaluate(_vehicle(1000.0, 1.0, 12.0, 1.5))
+    assert not ev.hover.feasible and "internal resistance (1000 ohm)" in ev.hover.reason
+    # other current 3000 A: was throttle -68.5
+    ev = nrotor.evaluate(_vehicle(0.01, 3000.0, 12.0, 1.5))
+    assert not ev.hover.feasible and "3000 A" in ev.hover.reason
+    assert ev.full_throttle.battery_voltage_v >= 0.0
