@@ -284,9 +284,14 @@ def test_from_vehicle_errors(tmp_path):
     with pytest.raises(InputError, match="cannot hover"):
         seed002_model_from_vehicle(load_vehicle(p))
     q = tmp_path / "nomotor.toml"
-    q.write_text(REF.read_text().replace("[motor]", "[motor_unused]"))
+    import re
+    q.write_text(re.sub(r"\[motor\][^\[]*", "", REF.read_text()))      # the [motor] table removed
     with pytest.raises(InputError, match="motor: required table"):
         seed002_model_from_vehicle(load_vehicle(q))
+    # a misspelt table is not silently ignored (the loader names the nearest known table)
+    q.write_text(REF.read_text().replace("[motor]", "[moter]"))
+    with pytest.raises(InputError, match="moter.*unknown table.*did you mean motor"):
+        load_vehicle(q)
 
 
 def test_coaxial_hexacopter_from_vehicle_uses_the_trim():

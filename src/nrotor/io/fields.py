@@ -204,5 +204,13 @@ class Section:
                 continue
             if any(k.startswith(b + "_") and k[len(b) + 1:] in FACTORS for b in known):
                 continue
-            raise self.error(k, "unknown field (typo?); known: " + ", ".join(sorted(known)),
+            import difflib
+            near = difflib.get_close_matches(k, known, n=1, cutoff=0.6)
+            if not near:     # a unit-suffixed key: compare its base (``max_diamter_m`` -> max_diameter)
+                base = k.rsplit("_", 1)[0] if "_" in k else k
+                near = difflib.get_close_matches(base, known, n=1, cutoff=0.6)
+            hint = f"did you mean {near[0]}? " if near else ""
+            what = "table" if isinstance(self.data[k], (dict, list)) and self.data[k] and \
+                (isinstance(self.data[k], dict) or isinstance(self.data[k][0], dict)) else "field"
+            raise self.error(k, f"unknown {what} (typo?); {hint}known: " + ", ".join(sorted(known)),
                              self.data[k])

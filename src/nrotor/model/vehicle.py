@@ -158,6 +158,10 @@ def star_with_centre_pair_rotors(n_outer: int, arm_length_m: float, spacing_m: f
     return rotors
 
 
+#: the top-level keys of a vehicle file (docs/vehicle_files.md); anything else is rejected as a probable typo
+VEHICLE_TABLES = ("name", "description", "notes", "frame", "mass", "inertia", "parts", "environment", "propeller",
+                  "motor", "esc", "battery", "performance", "rotor", "control", "sensors")
+
 # ----------------------------------------------------------------------------- parts
 SHAPES = ("point", "sphere", "box", "cylinder", "rod")
 PLACEMENTS = ("fixed", "each_rotor", "each_arm")
@@ -421,6 +425,7 @@ class Vehicle:
     def from_dict(cls, data: dict, source: str | None = None) -> "Vehicle":
         """Build and validate a vehicle from a parsed TOML document (see ``docs/vehicle_files.md``)."""
         root = Section(data, source, "")
+        root.reject_unknown(VEHICLE_TABLES)
         name = root.string("name", Path(source).stem if source else "vehicle")
         radius = _rotor_radius(root)
         frame = root.sub("frame", required=True)
