@@ -61,3 +61,25 @@ def test_the_issue_cases():
     ev = nrotor.evaluate(_vehicle(0.01, 3000.0, 12.0, 1.5))
     assert not ev.hover.feasible and "3000 A" in ev.hover.reason
     assert ev.full_throttle.battery_voltage_v >= 0.0
+
+
+UIUC = Path(__file__).resolve().parents[2] / "shared" / "data" / "propellers" / "uiuc_static"
+
+
+def test_a_table_used_outside_its_rpm_range_is_named():
+    # issue 10: a UIUC table measured to 6,528 rpm used at full throttle gave "warnings: none"
+    import pytest
+    f = UIUC / "apcsf_10x4.7_static_kt0835.txt"
+    if not f.is_file():
+        pytest.skip("needs ../shared/data/propellers/uiuc_static")
+    d = json.loads(json.dumps(REF))
+    d["propeller"] = {"model": "table", "data_file": str(f), "mass_g": 13.0}
+    ev = nrotor.evaluate(Vehicle.from_dict(d, source="x.toml"))
+    w = [x for x in ev.warnings if "outside its rpm range" in x]
+    assert w and all("apcsf_10x4.7_static_kt0835" in x and "2377-6528 rpm" in x for x in w)
+    assert any("full throttle at" in x for x in w)
+    assert not any("hover at" in x for x in w)          # hover (about 5,000 rpm) is inside the table
+    # the bundled MikroKopter parts file flies inside its inline table: no such warning
+    mk = nrotor.evaluate(nrotor.load_vehicle(Path(__file__).resolve().parents[1] / "examples" /
+                                             "mikrokopter_quad_parts.toml"))
+    assert not any("outside its rpm range" in x for x in mk.warnings)

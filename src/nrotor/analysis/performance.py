@@ -66,6 +66,7 @@ Examples
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 from typing import Any
@@ -501,6 +502,9 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         w = _static_thrust_forward_flight_warning(pt.propeller, ff, full)
         if w:
             warnings.append(w)
+    warnings += table_range_warnings(pt.propeller, (("hover", float(np.max(h["omega"])) * RPM),
+                                                    ("full throttle", full.speed_rpm),
+                                                    (f"throttle {throttle_limit:g}", lim.speed_rpm)))
     # control authority: ACAI of the hover requirement with the full-throttle thrust box (Du et al.
     # 2015), and optionally the DOC of the seed 002 linear model
     from ..controllability import acai
@@ -524,6 +528,30 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         max_tilt_deg=max_tilt, max_speed_m_per_s=None if ff is None else ff.max_speed_m_per_s,
         max_range_m=None if ff is None else ff.max_range_m, acai_n=acai_n, doc=doc_out,
         warnings=warnings, notes=notes)
+
+
+def table_range_warnings(propeller, points) -> list[str]:
+    """Warnings for a measured propeller table used outside its rpm range.
+
+    ``points`` are ``(what, rpm)`` pairs.  Outside the range the table's coefficients are held at the
+    end values (``extrapolation = "clamp"``) -- a guess, so every such point is named with the table, its
+    range and the speed.  Propellers without a table give no warning.
+    """
+    table = getattr(propeller, "table", None)
+    if table is None or not hasattr(table, "rpm_range"):
+        return []
+    lo, hi = table.rpm_range
+    out = []
+    for what, rpm in points:
+        if rpm is None or not math.isfinite(rpm) or rpm <= 0:
+            continue
+        if rpm < lo * (1 - 1e-9) or rpm > hi * (1 + 1e-9):
+            src = Path(str(table.source)).name
+            label = table.name if src in (table.name, "<stream>") else f"{table.name} ({src})"
+            out.append(f"propeller table {label} is used outside its "
+                       f"rpm range {lo:.0f}-{hi:.0f} rpm: {what} at {rpm:.0f} rpm (C_T, C_P held at the "
+                       f"{'last' if rpm > hi else 'first'} measured values)")
+    return out
 
 
 def _static_thrust_forward_flight_warning(propeller, ff: ForwardFlight, full: ThrottlePoint) -> str | None:
