@@ -11,6 +11,8 @@ import tomllib
 from pathlib import Path
 
 import math
+
+import pytest
 from hypothesis import given, settings, strategies as st
 
 import nrotor
@@ -83,3 +85,25 @@ def test_a_table_used_outside_its_rpm_range_is_named():
     mk = nrotor.evaluate(nrotor.load_vehicle(Path(__file__).resolve().parents[1] / "examples" /
                                              "mikrokopter_quad_parts.toml"))
     assert not any("outside its rpm range" in x for x in mk.warnings)
+
+
+def test_throttle_sweep_and_thrust_to_weight():
+    # the sweep at throttle 1 is the full-throttle point; at the hover throttle it is the hover point
+    # (equal thrusts: the common throttle that gives each rotor W/n), with its g/W
+    from nrotor.analysis.performance import PowerTrain, throttle_sweep
+    veh = _vehicle(0.01, 1.0, 12.0, 1.4989828330775545)
+    ev = nrotor.evaluate(veh)
+    sw = ev.throttle_sweep
+    assert [q["throttle"] for q in sw] == [round(0.1 * k, 1) for k in range(1, 11)]
+    assert sw[-1]["thrust_n"] == ev.full_throttle.thrust_n and sw[-1]["battery_current_a"] == \
+        ev.full_throttle.battery_current_a
+    assert all(b["thrust_n"] > a["thrust_n"] and b["battery_current_a"] > a["battery_current_a"]
+               for a, b in zip(sw, sw[1:]))
+    assert ev.thrust_to_weight == ev.full_throttle.total_thrust_n / ev.weight_n
+    pt = PowerTrain.from_vehicle(veh)
+    (q,) = throttle_sweep(pt, 4, ev.weight_n, throttles=[ev.hover.throttle])
+    assert q["thrust_n"] == pytest.approx(ev.hover.thrust_n, rel=1e-9)
+    assert q["g_per_w"] == pytest.approx(ev.hover.thrust_per_power_g_per_w, rel=1e-9)
+    assert q["efficiency"] == pytest.approx(ev.hover.efficiency, rel=1e-9)
+    d = ev.to_dict()
+    assert d["thrust_to_weight"] > 1 and len(d["throttle_sweep"]) == 10

@@ -288,6 +288,8 @@ class Evaluation:
     doc: dict | None
     warnings: list
     notes: list
+    thrust_to_weight: float | None = None     #: full-throttle thrust / weight
+    throttle_sweep: list = field(default_factory=list)   #: all rotors at throttles 0.1 ... 1.0 (dicts)
 
     def to_dict(self) -> dict:
         return _clean({f.name: getattr(self, f.name) for f in fields(self)})
@@ -310,10 +312,12 @@ class Evaluation:
             ("throttle", num(h.throttle, ".3f")),
             ("battery current / voltage", num(h.battery_current_a, ".2f") + " A / " + num(h.battery_voltage_v, ".2f") + " V"),
             ("power / efficiency", num(h.power_w, ".1f") + " W / " + num(h.efficiency, ".3f")),
+            ("thrust per power", num(h.thrust_per_power_g_per_w, ".2f") + " g/W"),
             ("endurance", num(h.endurance_min, ".2f") + " min"),
             ("", ""),
             ("FULL THROTTLE", ""),
             ("thrust per rotor / total", num(ft.thrust_n, ".3f") + " N / " + num(ft.total_thrust_n, ".2f") + " N"),
+            ("thrust / weight", num(self.thrust_to_weight, ".2f")),
             ("speed", num(ft.speed_rpm, ".0f") + " rpm"),
             ("motor current", num(ft.motor_current_a, ".2f") + " A"),
             ("battery current", num(ft.battery_current_a, ".2f") + " A"),
@@ -335,6 +339,17 @@ class Evaluation:
             rows.append((f"DOC (seed 002, t_r = {self.doc['t_r_s']:g} s, {steps})", num(self.doc["value"], ".4g")))
         width = max(len(r[0]) for r in rows)
         lines = [f"{a:<{width}}  {b}".rstrip() for a, b in rows]
+        if self.throttle_sweep:
+            lines += ["", "THROTTLE SWEEP (all rotors)",
+                      "throttle    rpm   thrust_N  T/W   motor_A  battery_A  power_W  efficiency  g/W"]
+            for q in self.throttle_sweep:
+                if "outside_table" in q:
+                    lines.append(f"{q['throttle']:8.1f}  - (outside the propeller table)")
+                    continue
+                lines.append(f"{q['throttle']:8.1f} {num(q['speed_rpm'], '6.0f')} {num(q['thrust_n'], '10.3f')} "
+                             f"{num(q['thrust_to_weight'], '5.2f')} {num(q['motor_current_a'], '8.2f')} "
+                             f"{num(q['battery_current_a'], '10.2f')} {num(q['electrical_power_w'], '8.1f')} "
+                             f"{num(q['efficiency'], '11.3f')} {num(q['g_per_w'], '5.2f')}")
         lines.append("")
         lines.append("warnings: " + ("none" if not self.warnings else ""))
         lines += [f"  - {w}" for w in self.warnings]
@@ -527,7 +542,55 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         max_payload_kg=max_payload,
         max_tilt_deg=max_tilt, max_speed_m_per_s=None if ff is None else ff.max_speed_m_per_s,
         max_range_m=None if ff is None else ff.max_range_m, acai_n=acai_n, doc=doc_out,
-        warnings=warnings, notes=notes)
+        warnings=warnings, notes=notes, thrust_to_weight=full.total_thrust_n / W,
+        throttle_sweep=throttle_sweep(pt, n, W, battery_sag))
+
+
+#: throttles of :func:`throttle_sweep` (0.1 ... 1.0)
+SWEEP_THROTTLES = tuple(round(0.1 * k, 1) for k in range(1, 11))
+
+
+def throttle_sweep(pt: PowerTrain, n: int, weight_n: float, battery_sag: bool = True,
+                   throttles=SWEEP_THROTTLES) -> list[dict]:
+    """Every rotor at each throttle of ``throttles``: the eCalc-style "motor characteristics" table.
+
+    One call of :meth:`PowerTrain.at_throttle` (the power-train chain of
+    :func:`~nrotor.model.components.powertrain.uniform_throttle_point`, table propellers at their fixed
+    point) over all throttles.  Per point: ``throttle``, ``speed_rpm``, ``thrust_n`` (per rotor),
+    ``total_thrust_n``, ``thrust_to_weight``, ``motor_current_a``, ``battery_current_a``,
+    ``electrical_power_w`` (from the pack, ``U_e I_b``), ``mechanical_power_w`` (all rotors,
+    ``M w``), ``efficiency`` (mechanical / ESC input power), ``g_per_w`` (total thrust in grams per
+    electrical watt).
+    """
+    sig = np.asarray(throttles, dtype=float)
+    try:
+        p = pt.at_throttle(sig, n, battery_sag)
+    except InputError:
+        if len(sig) == 1:
+            raise
+        # a table with extrapolation = "error": the throttles whose speed leaves the table have no point
+        return [q for s in sig for q in _sweep_one(pt, n, weight_n, battery_sag, float(s))]
+    out = []
+    for k, s in enumerate(sig):
+        u_e, i_b = float(p["u_e"][k]), float(p["i_b"][k])
+        mech = n * float(p["torque"][k] * p["omega"][k])
+        esc_in = u_e * n * float(p["i_esc"][k])
+        elec = u_e * i_b
+        thrust = float(p["thrust"][k])
+        out.append({"throttle": float(s), "speed_rpm": float(p["omega"][k]) * RPM, "thrust_n": thrust,
+                    "total_thrust_n": n * thrust, "thrust_to_weight": n * thrust / weight_n,
+                    "motor_current_a": float(p["i_m"][k]), "battery_current_a": i_b,
+                    "electrical_power_w": elec, "mechanical_power_w": mech,
+                    "efficiency": mech / esc_in if esc_in > 0 else float("nan"),
+                    "g_per_w": n * thrust / G0 * 1000.0 / elec if elec > 0 else float("nan")})
+    return out
+
+
+def _sweep_one(pt, n, weight_n, battery_sag, s) -> list[dict]:
+    try:
+        return throttle_sweep(pt, n, weight_n, battery_sag, throttles=[s])
+    except InputError as err:
+        return [{"throttle": s, "outside_table": str(err.rule)}]
 
 
 def table_range_warnings(propeller, points) -> list[str]:
