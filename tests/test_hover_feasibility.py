@@ -107,3 +107,17 @@ def test_throttle_sweep_and_thrust_to_weight():
     assert q["efficiency"] == pytest.approx(ev.hover.efficiency, rel=1e-9)
     d = ev.to_dict()
     assert d["thrust_to_weight"] > 1 and len(d["throttle_sweep"]) == 10
+
+
+def test_evaluate_plot(tmp_path):
+    import subprocess
+    import sys
+    ref = Path(__file__).resolve().parents[1] / "examples" / "reference_quad.toml"
+    out = tmp_path / "ev.png"
+    r = subprocess.run([sys.executable, "-m", "nrotor", "evaluate", str(ref), "--plot", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert out.stat().st_size > 20000 and f"plot: {out}" in r.stdout
+    r = subprocess.run([sys.executable, "-m", "nrotor", "evaluate", str(ref), "--plot", str(tmp_path / "ev.svg")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "--plot" in r.stderr and "Traceback" not in r.stderr

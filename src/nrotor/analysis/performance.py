@@ -290,6 +290,7 @@ class Evaluation:
     notes: list
     thrust_to_weight: float | None = None     #: full-throttle thrust / weight
     throttle_sweep: list = field(default_factory=list)   #: all rotors at throttles 0.1 ... 1.0 (dicts)
+    limits: dict = field(default_factory=dict)  #: the parts' current ratings, A (None: not given)
 
     def to_dict(self) -> dict:
         return _clean({f.name: getattr(self, f.name) for f in fields(self)})
@@ -543,7 +544,10 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
         max_tilt_deg=max_tilt, max_speed_m_per_s=None if ff is None else ff.max_speed_m_per_s,
         max_range_m=None if ff is None else ff.max_range_m, acai_n=acai_n, doc=doc_out,
         warnings=warnings, notes=notes, thrust_to_weight=full.total_thrust_n / W,
-        throttle_sweep=throttle_sweep(pt, n, W, battery_sag))
+        throttle_sweep=throttle_sweep(pt, n, W, battery_sag),
+        limits={"motor_max_current_a": _f(mot.max_current_a),
+                "esc_max_current_a": None if pt.esc is None else _f(pt.esc.max_current_a),
+                "battery_max_current_a": _f(bat.max_current_a)})
 
 
 #: throttles of :func:`throttle_sweep` (0.1 ... 1.0)

@@ -56,12 +56,16 @@ def register(subparsers) -> None:
     p.add_argument("--doc-steps", type=int, default=None, metavar="N",
                    help="DOC with N zero-order-hold steps (default: continuous time)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="draw thrust, current, power and efficiency against throttle (hover and limits marked)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     from ..analysis.performance import evaluate
     from ..model.vehicle import load_vehicle
+    if args.plot and not str(args.plot).lower().endswith(".png"):
+        raise InputError("plot file must end in .png", field="--plot", value=args.plot)
     vehicle = load_vehicle(args.vehicle)
     ev = evaluate(vehicle, args.throttle_limit, trim=args.trim, battery_sag=not args.no_battery_sag,
                   drag_area_m2=args.drag_area, doc_tr_s=args.doc_tr, doc_steps=args.doc_steps)
@@ -72,4 +76,9 @@ def run(args) -> int:
             raise InputError(f"result not representable as JSON: {e}", file=args.vehicle) from None
     else:
         print(ev)
+    if args.plot:
+        from ..report.plots import plot_evaluation
+        path = plot_evaluation(ev, args.plot)
+        if not args.json:
+            print(f"plot: {path}")
     return 0

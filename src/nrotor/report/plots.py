@@ -24,6 +24,7 @@ True
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
@@ -35,7 +36,7 @@ import numpy as np  # noqa: E402
 from ..control.cascade import LOOPS  # noqa: E402
 from ..io.errors import InputError  # noqa: E402
 
-__all__ = ["plot_steps", "plot_fig7", "plot_result"]
+__all__ = ["plot_steps", "plot_fig7", "plot_result", "plot_evaluation"]
 
 _UNITS = {"roll_angle": "rad", "pitch_angle": "rad", "roll_rate": "rad/s", "pitch_rate": "rad/s",
           "yaw_rate": "rad/s"}
@@ -116,3 +117,67 @@ def plot_result(result, path, compare=None, title: str | None = None) -> str:
     if result.runs:
         return plot_steps(result, path, compare, title)
     return plot_fig7(result, path, compare, title)
+
+
+def plot_evaluation(ev, path, title: str | None = None) -> str:
+    """The throttle sweep of an :class:`~nrotor.analysis.performance.Evaluation` (eCalc-style curves).
+
+    Four panels against throttle: total thrust (N) with the weight line, motor and pack current (A) with
+    the motor, ESC and pack limits where given, electrical power (W), and efficiency with g/W; the hover
+    point is marked on every panel (at the hover throttle, when the vehicle can hover) and the throttle
+    limit is a dashed line.  Returns the path written.
+    """
+    pts = [q for q in ev.throttle_sweep if "outside_table" not in q]
+    if not pts:
+        raise InputError("no throttle-sweep point to draw (the propeller table covers none)", field="--plot",
+                         value=str(path))
+    sig = [q["throttle"] for q in pts]
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    h = ev.hover
+    hov = h.feasible and h.throttle is not None and math.isfinite(h.throttle)
+    a = ax[0][0]
+    a.plot(sig, [q["total_thrust_n"] for q in pts], "o-", label="total thrust")
+    a.axhline(ev.weight_n, color="0.4", lw=1, label=f"weight {ev.weight_n:.1f} N")
+    if hov:
+        a.plot([h.throttle], [ev.weight_n], "r*", ms=12, label=f"hover (throttle {h.throttle:.2f})")
+    a.set_ylabel("thrust, N")
+    a.legend(fontsize=8)
+    a = ax[0][1]
+    a.plot(sig, [q["motor_current_a"] for q in pts], "o-", label="motor current (each)")
+    a.plot(sig, [q["battery_current_a"] for q in pts], "s-", label="pack current")
+    for lim, lab, col in ((ev.limits.get("motor_max_current_a"), "motor limit", "C0"),
+                          (ev.limits.get("esc_max_current_a"), "ESC limit", "C2"),
+                          (ev.limits.get("battery_max_current_a"), "pack limit", "C1")):
+        if lim is not None and math.isfinite(lim):
+            a.axhline(lim, color=col, ls=":", lw=1, label=f"{lab} {lim:g} A")
+    if hov:
+        a.plot([h.throttle], [h.battery_current_a], "r*", ms=12)
+    a.set_ylabel("current, A")
+    a.legend(fontsize=8)
+    a = ax[1][0]
+    a.plot(sig, [q["electrical_power_w"] for q in pts], "o-", label="from the pack")
+    a.plot(sig, [q["mechanical_power_w"] for q in pts], "s-", label="shaft (all rotors)")
+    if hov:
+        a.plot([h.throttle], [h.power_w], "r*", ms=12)
+    a.set_ylabel("power, W")
+    a.set_xlabel("throttle")
+    a.legend(fontsize=8)
+    a = ax[1][1]
+    a.plot(sig, [q["efficiency"] for q in pts], "o-", label="efficiency (shaft / ESC input)")
+    a.set_ylabel("efficiency")
+    a.set_xlabel("throttle")
+    b = a.twinx()
+    b.plot(sig, [q["g_per_w"] for q in pts], "s-", color="C3", label="g/W")
+    b.set_ylabel("thrust per power, g/W")
+    if hov:
+        b.plot([h.throttle], [h.thrust_per_power_g_per_w], "r*", ms=12)
+    a.legend(loc="lower right", fontsize=8)
+    b.legend(loc="upper right", fontsize=8)
+    for row in ax:
+        for a in row:
+            a.axvline(ev.throttle_limit, color="k", ls="--", lw=0.8)
+            a.grid(alpha=0.3)
+    fig.suptitle(title or f"{ev.vehicle}: throttle sweep (dashed: throttle limit {ev.throttle_limit:g})")
+    fig.tight_layout()
+    return _save(fig, path)
+
