@@ -295,6 +295,26 @@ class Evaluation:
     def to_dict(self) -> dict:
         return _clean({f.name: getattr(self, f.name) for f in fields(self)})
 
+    def __repr__(self) -> str:
+        h = self.hover
+        state = (f"hover {h.endurance_min:.1f} min at throttle {h.throttle:.3f}" if h.feasible
+                 else f"cannot hover ({h.reason})")
+        return (f"<Evaluation {self.vehicle}: {self.mass_kg:.3f} kg, {state}, thrust/weight "
+                f"{(self.thrust_to_weight or float('nan')):.2f}, {len(self.warnings)} warning(s)>")
+
+    def _repr_html_(self) -> str:
+        from ..io.display import html_table
+        h, ft = self.hover, self.full_throttle
+        rows = [("mass", self.mass_kg, "kg"), ("hover", "possible" if h.feasible else "cannot hover: " + h.reason, ""),
+                ("hover throttle", h.throttle, ""), ("hover speed", h.speed_rpm, "rpm"),
+                ("hover power", h.power_w, "W"), ("thrust per power", h.thrust_per_power_g_per_w, "g/W"),
+                ("hover time", h.endurance_min, "min"), ("full-throttle thrust", ft.total_thrust_n, "N"),
+                ("thrust / weight", self.thrust_to_weight, ""), ("full-throttle pack current", ft.battery_current_a, "A"),
+                ("max payload", self.max_payload_kg, "kg"), ("max tilt", self.max_tilt_deg, "deg"),
+                ("ACAI", self.acai_n, "N")]
+        rows += [("warning", w, "") for w in self.warnings]
+        return html_table(rows, title=f"nrotor evaluate: {self.vehicle}")
+
     def __str__(self) -> str:
         def num(v, fmt):
             return "-" if v is None or not math.isfinite(float(v)) else format(float(v), fmt)

@@ -256,6 +256,19 @@ class SimulationResult:
     coupling: dict = field(default_factory=dict)
     runs: dict = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        n = len(self.runs) if self.runs else len(self.time_s)
+        what = f"{n} runs" if self.runs else f"{n} ticks"
+        loops = ", ".join(f"{k} rise {m.rise_time_s:.3f} s" for k, m in list(self.metrics.items())[:3]
+                          if math.isfinite(m.rise_time_s))
+        return f"<SimulationResult {self.scenario} ({self.model} model, {what}): {loops or 'no step metrics'}>"
+
+    def _repr_html_(self) -> str:
+        from ..io.display import html_table
+        rows = [(k, m.rise_time_s, m.overshoot_pct, m.settling_time_s) for k, m in self.metrics.items()]
+        return html_table(rows, title=f"{self.scenario} ({self.model} model)",
+                          header=("loop", "rise 10-90 %, s", "overshoot, %", "settling 2 %, s"))
+
     def table(self) -> str:
         """The per-loop metrics as a plain-text table."""
         lines = [f"{'loop':<13}{'rise 10-90% [s]':>17}{'overshoot [%]':>15}{'settling 2% [s]':>17}"]

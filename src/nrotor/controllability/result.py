@@ -80,6 +80,18 @@ class DocResult:
     t_r: float
     diagnostics: dict = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        kind = "continuous" if self.steps is None else f"{self.steps}-step"
+        return (f"<DocResult {self.value:.6g} (certified {self.lower:.6g} .. {self.upper:.6g}), {kind}, "
+                f"t_r = {self.t_r:g} s, {self.method}>")
+
+    def _repr_html_(self) -> str:
+        from ..io.display import html_table
+        rows = [("DOC", self.value, "state-norm units"), ("certified lower bound", self.lower, ""),
+                ("certified upper bound", self.upper, ""), ("recovery time", self.t_r, "s"),
+                ("steps", "continuous" if self.steps is None else self.steps, ""), ("method", self.method, "")]
+        return html_table(rows, title="degree of controllability (seed 002 Definition 2)")
+
     @property
     def gap(self) -> float:
         """Relative gap ``(upper - lower) / upper`` (0 when exact)."""

@@ -156,6 +156,25 @@ class StudyResult:
         return _json({"study": self.study.to_dict(), "scenarios": [s.to_dict(all_rows) for s in self.scenarios],
                       "sensitivity": self.sensitivity, "stats": self.stats, "store": self.store_path})
 
+    def __repr__(self) -> str:
+        wins = [s for s in self.scenarios if s.winner is not None]
+        first = _design_label(wins[0].winner) if wins else "no feasible design"
+        return (f"<StudyResult {self.study.name}: {len(self.scenarios)} scenario(s), "
+                f"{self.stats.get('designs', 0)} designs, {self.stats.get('doc_evaluations', 0)} DOCs; "
+                f"first winner: {first}>")
+
+    def _repr_html_(self) -> str:
+        from ..io.display import html_table
+        rows = []
+        for s in self.scenarios:
+            w = s.winner or {}
+            rows.append(("parts" if s.mass_kg is None else s.mass_kg, s.t_r,
+                         _design_label(w) if w else "-", w.get(self.study.primary), w.get("hover_endurance_min"),
+                         w.get("mass_kg"), s.n_feasible, s.n_evaluated))
+        return html_table(rows, title=f"study {self.study.name} (ranked by {self.study.primary})",
+                          header=("mass, kg", "t_r, s", "winner", self.study.primary, "hover, min",
+                                  "take-off mass, kg", "pass", "DOCs"))
+
     def table(self) -> str:
         """The ranked tables as text (what ``nrotor optimize`` prints)."""
         st = self.study
