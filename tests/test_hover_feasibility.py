@@ -121,3 +121,19 @@ def test_evaluate_plot(tmp_path):
     r = subprocess.run([sys.executable, "-m", "nrotor", "evaluate", str(ref), "--plot", str(tmp_path / "ev.svg")],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--plot" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_payload_tilt_and_speed_respect_the_current_ratings():
+    # issue 10: payload and tilt ignored current limits (2.5 kg payload for a 605 g quad).  With an 8 A motor
+    # the reference quad reaches the rating below the 0.8 throttle limit: the limits are computed there
+    d = json.loads(json.dumps(REF))
+    free = nrotor.evaluate(Vehicle.from_dict(d))
+    assert free.at_throttle_limit.throttle == 0.8 and not free.notes[1:] and free.max_payload_kg > 1.0
+    d["motor"]["max_current_a"] = 8.0
+    ev = nrotor.evaluate(Vehicle.from_dict(d))
+    lim = ev.at_throttle_limit
+    assert lim.throttle < 0.8 and lim.motor_current_a == pytest.approx(8.0, rel=1e-9)
+    assert ev.max_payload_kg < free.max_payload_kg and ev.max_tilt_deg < free.max_tilt_deg
+    assert any("motor reaches its rating" in x for x in ev.notes)
+    # the payload is what that throttle lifts beyond the weight: ratio of thrusts, as at the throttle limit
+    assert ev.max_payload_kg == pytest.approx((lim.thrust_n / ev.hover.thrust_n - 1) * ev.mass_kg, rel=1e-12)

@@ -345,7 +345,7 @@ class Evaluation:
             ("endurance", num(ft.endurance_min, ".2f") + " min"),
             ("tip Mach", num(ft.tip_mach, ".3f")),
             ("", ""),
-            (f"LIMITS (throttle {self.throttle_limit:g})", ""),
+            (f"LIMITS (throttle {self.at_throttle_limit.throttle:.3g})", ""),
             ("max payload", num(self.max_payload_kg, ".3f") + " kg"),
             ("max tilt", num(self.max_tilt_deg, ".1f") + " deg"),
             ("max speed", num(self.max_speed_m_per_s, ".2f") + " m/s"),
@@ -503,7 +503,14 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
                    "motor_current_a": h["i_m"]}, reason=reason)
 
     full = _throttle_point(pt, 1.0, n, battery_sag)
-    lim = _throttle_point(pt, throttle_limit, n, battery_sag)
+    # payload, tilt and speed use the throttle limit, or the throttle at which a current rating is reached
+    # if that comes first (a 40 A motor is not run at 60 A to lift a payload)
+    cur_sigma, cur_part = current_limited_throttle(pt, n, battery_sag)
+    if cur_sigma < throttle_limit:
+        notes.append(f"payload, tilt and speed at throttle {cur_sigma:.3f}, where the {cur_part} reaches its "
+                     f"rating, below the throttle limit {throttle_limit:g}")
+    lim_sigma = min(throttle_limit, cur_sigma)
+    lim = _throttle_point(pt, lim_sigma, n, battery_sag)
     ratio = lim.thrust_n / float(f[k])          # how far the hover pattern can be scaled
     max_payload = (ratio - 1.0) * W / G0 if feasible else None
     max_tilt = math.degrees(math.acos(1.0 / ratio)) if ratio >= 1.0 and feasible else None
@@ -540,7 +547,7 @@ def evaluate(vehicle: Vehicle, throttle_limit: float | None = None, *, trim: str
             warnings.append(w)
     warnings += table_range_warnings(pt.propeller, (("hover", float(np.max(h["omega"])) * RPM),
                                                     ("full throttle", full.speed_rpm),
-                                                    (f"throttle {throttle_limit:g}", lim.speed_rpm)))
+                                                    (f"throttle {lim_sigma:g}", lim.speed_rpm)))
     # control authority: ACAI of the hover requirement with the full-throttle thrust box (Du et al.
     # 2015), and optionally the DOC of the seed 002 linear model
     from ..controllability import acai
@@ -615,6 +622,35 @@ def _sweep_one(pt, n, weight_n, battery_sag, s) -> list[dict]:
         return throttle_sweep(pt, n, weight_n, battery_sag, throttles=[s])
     except InputError as err:
         return [{"throttle": s, "outside_table": str(err.rule)}]
+
+
+def current_limited_throttle(pt: PowerTrain, n: int, battery_sag: bool = True, tol: float = 1e-12):
+    """The highest common throttle at which no current exceeds its rating, and the part that sets it.
+
+    Motor current against the motor's ``max_current_a``, the same current against the ESC's, and the pack
+    current against the battery's C-rate limit, along :meth:`PowerTrain.at_throttle` (currents rise with
+    the throttle: bisection to ``tol``).  ``(1.0, None)`` when full throttle is within every rating.
+    """
+    lims = [("motor", "i_m", pt.motor.max_current_a)]
+    if pt.esc is not None:
+        lims.append(("ESC", "i_m", pt.esc.max_current_a))
+    lims.append(("battery", "i_b", pt.battery.max_current_a))
+    lims = [(name, key, float(v)) for name, key, v in lims if v is not None and math.isfinite(float(v))]
+
+    def over(sig):
+        p = pt.at_throttle(sig, n, battery_sag)
+        return [name for name, key, v in lims if float(p[key]) > v]
+
+    if not lims or not over(1.0):
+        return 1.0, None
+    lo, hi = 0.0, 1.0
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if over(mid):
+            hi = mid
+        else:
+            lo = mid
+    return lo, over(hi)[0]
 
 
 def table_range_warnings(propeller, points) -> list[str]:
