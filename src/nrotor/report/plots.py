@@ -36,7 +36,7 @@ import numpy as np  # noqa: E402
 from ..control.cascade import LOOPS  # noqa: E402
 from ..io.errors import InputError  # noqa: E402
 
-__all__ = ["plot_steps", "plot_fig7", "plot_result", "plot_evaluation"]
+__all__ = ["plot_steps", "plot_fig7", "plot_result", "plot_evaluation", "evaluation_figure"]
 
 _UNITS = {"roll_angle": "rad", "pitch_angle": "rad", "roll_rate": "rad/s", "pitch_rate": "rad/s",
           "yaw_rate": "rad/s"}
@@ -120,12 +120,18 @@ def plot_result(result, path, compare=None, title: str | None = None) -> str:
 
 
 def plot_evaluation(ev, path, title: str | None = None) -> str:
+    """The throttle sweep of an :class:`~nrotor.analysis.performance.Evaluation`, written to ``path``
+    (:func:`evaluation_figure`).  Returns the path written."""
+    return _save(evaluation_figure(ev, title, path), path)
+
+
+def evaluation_figure(ev, title: str | None = None, path=None):
     """The throttle sweep of an :class:`~nrotor.analysis.performance.Evaluation` (eCalc-style curves).
 
     Four panels against throttle: total thrust (N) with the weight line, motor and pack current (A) with
     the motor, ESC and pack limits where given, electrical power (W), and efficiency with g/W; the hover
     point is marked on every panel (at the hover throttle, when the vehicle can hover) and the throttle
-    limit is a dashed line.  Returns the path written.
+    limit is a dashed line.  Returns the matplotlib figure.
     """
     pts = [q for q in ev.throttle_sweep if "outside_table" not in q]
     if not pts:
@@ -179,5 +185,5 @@ def plot_evaluation(ev, path, title: str | None = None) -> str:
             a.grid(alpha=0.3)
     fig.suptitle(title or f"{ev.vehicle}: throttle sweep (dashed: throttle limit {ev.throttle_limit:g})")
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
 

@@ -24,7 +24,8 @@ from pathlib import Path
 
 from .html import HtmlReport
 
-__all__ = ["write_study_report", "winners_table", "scenario_table", "rejected_table", "winner_lines"]
+__all__ = ["write_study_report", "winners_table", "scenario_table", "rejected_table", "winner_lines",
+           "winner_evaluation"]
 
 
 def _ids(r) -> str:
@@ -196,4 +197,29 @@ def write_study_report(result, folder) -> Path:
         w = first.winner
         rep.heading("The winner's evaluation")
         rep.preformatted("\n".join(winner_lines(w, first.mass_kg, first.t_r)))
+        ev = winner_evaluation(result, first)
+        if ev is not None:
+            from .plots import evaluation_figure
+            rep.preformatted(str(ev))
+            rep.figure(evaluation_figure(ev), "winner_sweep", "The winner written as a vehicle file and "
+                       "evaluated (nrotor evaluate): thrust, current, power and efficiency against throttle")
     return rep.write(folder)
+
+
+def winner_evaluation(result, scenario):
+    """``nrotor evaluate`` of a scenario's winner written as a vehicle file (``None`` when the winner
+    cannot be one: different options per rotor group)."""
+    import tomllib
+
+    from ..analysis.performance import evaluate
+    from ..design.export import design_ids_vehicle_toml
+    from ..design.space import GroupTable
+    from ..io.errors import InputError
+    from ..model.vehicle import Vehicle
+    try:
+        groups = GroupTable.for_study(result.study)
+        text = design_ids_vehicle_toml(result.study, groups, scenario.winner["ids"], scenario.mass_kg)
+        return evaluate(Vehicle.from_dict(tomllib.loads(text), source="winner.toml"))
+    except InputError:
+        return None
+
