@@ -383,3 +383,25 @@ def test_unreachable_static_thrust_speed_is_reported(tmp_path):
     ev2 = evaluate(load_vehicle(slow))
     assert ev2.forward_flight.max_speed_m_per_s == pytest.approx(8.1, abs=0.1)
     assert not any("not reachable" in x for x in ev2.warnings)
+
+
+def test_array_core_respects_the_current_ratings_like_the_object_api():
+    # an 8 A motor on the reference quad: both paths compute payload and tilt at the throttle where the
+    # motor reaches 8 A (the object path: current_limited_throttle to 1e-12; the array core: 40 halvings)
+    data = _ref_data()
+    data["motor"]["max_current_a"] = 8.0
+    v = Vehicle.from_dict(data, source=str(REF))
+    ev = evaluate(v)
+    from nrotor.model.components import components_from_vehicle
+    c = components_from_vehicle(v)
+    ct, cm = c["propeller"].coefficients(np.array(500.0), c["atmosphere"].density_kg_per_m3)
+    m, b = c["motor"], c["battery"]
+    args = (np.array([14.7]), 4, ct, cm, m.k_e, m.no_load_current_a, m.resistance_ohm, c["esc"].resistance_ohm,
+            b.voltage_v, b.resistance_ohm, 1.0, b.usable_charge_c)
+    r = evaluate_designs(*args, motor_max_current_a=8.0, esc_max_current_a=c["esc"].max_current_a,
+                         battery_max_current_a=b.max_current_a)
+    assert ev.at_throttle_limit.throttle < 0.8
+    assert r.max_payload_kg[0] == pytest.approx(ev.max_payload_kg, rel=1e-9)
+    assert r.max_tilt_deg[0] == pytest.approx(ev.max_tilt_deg, rel=1e-9)
+    free = evaluate_designs(*args)
+    assert free.max_payload_kg[0] > r.max_payload_kg[0]

@@ -82,7 +82,9 @@ class DesignResults:
 
 
 def evaluate_designs(weight_n, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other,
-                     usable_charge_c, throttle_limit=0.8, battery_sag=True, check=True) -> DesignResults:
+                     usable_charge_c, throttle_limit=0.8, battery_sag=True, check=True, *,
+                     motor_max_current_a=np.inf, esc_max_current_a=np.inf,
+                     battery_max_current_a=np.inf) -> DesignResults:
     """Hover, full throttle, payload and tilt for many designs at once.
 
     Parameters
@@ -103,6 +105,10 @@ def evaluate_designs(weight_n, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, 
         ESC input voltage ``U_b - R_b I_b`` (default) or ``U_b``.
     check : bool
         Validate the inputs (finite, positive); skip in tight loops.
+    motor_max_current_a, esc_max_current_a, battery_max_current_a : array_like, optional
+        Current ratings (A, default none).  The payload and tilt are computed at the throttle limit or at
+        the throttle where the first rating is reached, whichever is lower (as
+        :func:`nrotor.analysis.performance.current_limited_throttle`; bisection to 2^-40).
 
     Returns
     -------
@@ -127,8 +133,26 @@ def evaluate_designs(weight_n, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, 
     nan = np.nan
     i_b = np.where(ok, h["i_b"], nan)
     full = uniform_throttle_point(1.0, n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other, battery_sag)
-    lim = uniform_throttle_point(throttle_limit, n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other,
-                                 battery_sag)
+    i_rated = np.minimum(motor_max_current_a, esc_max_current_a)
+    rated = not (np.all(np.isinf(i_rated)) and np.all(np.isinf(battery_max_current_a)))
+
+    def over(sig):
+        p = uniform_throttle_point(sig, n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other, battery_sag)
+        return (p["i_m"] > i_rated) | (p["i_b"] > battery_max_current_a)
+
+    sig_lim = throttle_limit                 # a scalar stays a scalar (the common, fast case)
+    limited = ((full["i_m"] > i_rated) | (full["i_b"] > battery_max_current_a)) if rated else False
+    if np.any(limited):
+        sig_lim = np.broadcast_to(np.asarray(throttle_limit, dtype=float), np.shape(full["i_b"])).copy()
+        limited = np.broadcast_to(limited, sig_lim.shape)
+        lo, hi = np.zeros(sig_lim.shape), np.ones(sig_lim.shape)
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            o = np.broadcast_to(over(mid), mid.shape)
+            hi = np.where(o, mid, hi)
+            lo = np.where(o, lo, mid)
+        sig_lim = np.where(limited, np.minimum(sig_lim, lo), sig_lim)
+    lim = uniform_throttle_point(sig_lim, n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other, battery_sag)
     lift_lim = n * lim["thrust"]
     with np.errstate(invalid="ignore", divide="ignore"):
         tilt = np.degrees(np.arccos(np.where(lift_lim >= w_n, w_n / lift_lim, nan)))
