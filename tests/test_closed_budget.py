@@ -183,11 +183,11 @@ def test_part_catalogue_errors_name_file_and_row(tmp_path):
 PER3 = Path(__file__).resolve().parents[2] / "shared" / "data" / "propellers" / "apc_per3"
 
 
-@pytest.mark.skipif(not PER3.is_dir(), reason="needs the shared APC PER3 files (../shared/data)")
 def test_measured_propeller_tables_in_the_screening(tmp_path):
     # propeller_model = "table": every APC row flies on its PER3 table at its own speed (hover and full
     # throttle are fixed points w = S(c_T(w), c_M(w))); the written winner, evaluated by nrotor.evaluate
     # through speed_fixed_point, gives the same figures: both sides converge to 1e-13
+    assert PER3.is_dir(), f"the shared APC PER3 files are part of the test set-up: {PER3} not found"
     text = (EXAMPLES / "quad_real_parts_study.toml").read_text().replace(
         'propeller_model = "static"', f'propeller_model = "table"\npropeller_data = "{PER3}"')
     (tmp_path / "s.toml").write_text(text)

@@ -70,10 +70,8 @@ UIUC = Path(__file__).resolve().parents[2] / "shared" / "data" / "propellers" / 
 
 def test_a_table_used_outside_its_rpm_range_is_named():
     # issue 10: a UIUC table measured to 6,528 rpm used at full throttle gave "warnings: none"
-    import pytest
     f = UIUC / "apcsf_10x4.7_static_kt0835.txt"
-    if not f.is_file():
-        pytest.skip("needs ../shared/data/propellers/uiuc_static")
+    assert f.is_file(), f"the shared UIUC data is part of the test set-up: {f} not found"
     d = json.loads(json.dumps(REF))
     d["propeller"] = {"model": "table", "data_file": str(f), "mass_g": 13.0}
     ev = nrotor.evaluate(Vehicle.from_dict(d, source="x.toml"))

@@ -165,9 +165,8 @@ def _hover_like_block(table, diameter_m):
 
 
 def test_apc_static_coefficients_agree_with_the_per3_files(cat):
-    if not PER3.is_dir():
-        pytest.skip(f"shared APC PER3 files not found at {PER3} (set NROTOR_SHARED_DATA to the shared "
-                    "data folder to run this check)")
+    # the shared data is part of the test set-up (as for every other test that reads it): missing, it fails
+    assert PER3.is_dir(), f"shared APC PER3 files not found at {PER3} (set NROTOR_SHARED_DATA)"
     p = cat["propellers"]
     rows = p[p.data_file != ""]
     assert len(rows) == 15
