@@ -80,8 +80,8 @@ from ..model.allocation import effectiveness_matrix
 from ..model.components import Propulsor, power_train_from_vehicle
 from ..model.components.atmosphere import isa_temperature_k
 from ..model.components.battery import endurance_s
-from ..model.components.powertrain import (rotor_speed_at_thrust, rotors_point, speed_fixed_point,
-                                           uniform_throttle_point)
+from ..model.components.powertrain import (rated_throttle, rotor_speed_at_thrust, rotors_point,
+                                           speed_fixed_point, uniform_throttle_point)
 from ..model.trim import TRIM_METHODS, hover_trim
 from ..model.vehicle import Vehicle, load_vehicle
 
@@ -624,33 +624,28 @@ def _sweep_one(pt, n, weight_n, battery_sag, s) -> list[dict]:
         return [{"throttle": s, "outside_table": str(err.rule)}]
 
 
-def current_limited_throttle(pt: PowerTrain, n: int, battery_sag: bool = True, tol: float = 1e-12):
+def current_limited_throttle(pt: PowerTrain, n: int, battery_sag: bool = True):
     """The highest common throttle at which no current exceeds its rating, and the part that sets it.
 
-    Motor current against the motor's ``max_current_a``, the same current against the ESC's, and the pack
-    current against the battery's C-rate limit, along :meth:`PowerTrain.at_throttle` (currents rise with
-    the throttle: bisection to ``tol``).  ``(1.0, None)`` when full throttle is within every rating.
+    Motor current against the motor's ``max_current_a`` and the ESC's, and the pack current against the
+    battery's C-rate limit, along :meth:`PowerTrain.at_throttle`
+    (:func:`~nrotor.model.components.powertrain.rated_throttle`, the bisection the array core uses too).
+    ``(1.0, None)`` when full throttle is within every rating.
     """
-    lims = [("motor", "i_m", pt.motor.max_current_a)]
-    if pt.esc is not None:
-        lims.append(("ESC", "i_m", pt.esc.max_current_a))
-    lims.append(("battery", "i_b", pt.battery.max_current_a))
-    lims = [(name, key, float(v)) for name, key, v in lims if v is not None and math.isfinite(float(v))]
+    esc = math.inf if pt.esc is None else float(pt.esc.max_current_a)
+    i_rated = min(float(pt.motor.max_current_a), esc)
+    i_batt = float(pt.battery.max_current_a)
 
-    def over(sig):
-        p = pt.at_throttle(sig, n, battery_sag)
-        return [name for name, key, v in lims if float(p[key]) > v]
+    def currents(sig):
+        p = pt.at_throttle(float(sig), n, battery_sag)
+        return float(p["i_m"]), float(p["i_b"])
 
-    if not lims or not over(1.0):
+    sig, limited = rated_throttle(currents, i_rated, i_batt)
+    if not bool(limited):
         return 1.0, None
-    lo, hi = 0.0, 1.0
-    while hi - lo > tol:
-        mid = 0.5 * (lo + hi)
-        if over(mid):
-            hi = mid
-        else:
-            lo = mid
-    return lo, over(hi)[0]
+    i_m, i_b = currents(min(1.0, float(sig) + 1e-9))
+    part = ("motor" if i_m > pt.motor.max_current_a else "ESC") if i_m > i_rated else "battery"
+    return float(sig), part
 
 
 def table_range_warnings(propeller, points) -> list[str]:

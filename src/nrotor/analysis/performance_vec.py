@@ -31,7 +31,7 @@ import numpy as np
 from ..io.errors import InputError
 from ..io.units import G0
 from ..model.components.battery import battery_point, endurance_s
-from ..model.components.powertrain import hover_point, motor_point, uniform_throttle_point
+from ..model.components.powertrain import hover_point, motor_point, rated_throttle, uniform_throttle_point
 
 __all__ = ["motor_point", "battery_point", "uniform_throttle_point", "hover_point", "evaluate_designs",
            "DesignResults"]
@@ -134,24 +134,14 @@ def evaluate_designs(weight_n, n_rotors, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, 
     i_b = np.where(ok, h["i_b"], nan)
     full = uniform_throttle_point(1.0, n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other, battery_sag)
     i_rated = np.minimum(motor_max_current_a, esc_max_current_a)
-    rated = not (np.all(np.isinf(i_rated)) and np.all(np.isinf(battery_max_current_a)))
-
-    def over(sig):
-        p = uniform_throttle_point(sig, n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other, battery_sag)
-        return (p["i_m"] > i_rated) | (p["i_b"] > battery_max_current_a)
-
     sig_lim = throttle_limit                 # a scalar stays a scalar (the common, fast case)
-    limited = ((full["i_m"] > i_rated) | (full["i_b"] > battery_max_current_a)) if rated else False
-    if np.any(limited):
-        sig_lim = np.broadcast_to(np.asarray(throttle_limit, dtype=float), np.shape(full["i_b"])).copy()
-        limited = np.broadcast_to(limited, sig_lim.shape)
-        lo, hi = np.zeros(sig_lim.shape), np.ones(sig_lim.shape)
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            o = np.broadcast_to(over(mid), mid.shape)
-            hi = np.where(o, mid, hi)
-            lo = np.where(o, lo, mid)
-        sig_lim = np.where(limited, np.minimum(sig_lim, lo), sig_lim)
+    if not (np.all(np.isinf(i_rated)) and np.all(np.isinf(battery_max_current_a))):
+        def currents(sig):
+            p = uniform_throttle_point(sig, n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other, battery_sag)
+            return p["i_m"], p["i_b"]
+        rated, limited = rated_throttle(currents, i_rated, battery_max_current_a)
+        if np.any(limited):
+            sig_lim = np.minimum(throttle_limit, rated)
     lim = uniform_throttle_point(sig_lim, n, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other, battery_sag)
     lift_lim = n * lim["thrust"]
     with np.errstate(invalid="ignore", divide="ignore"):

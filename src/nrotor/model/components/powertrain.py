@@ -51,7 +51,7 @@ from .propeller import TablePropeller
 
 __all__ = ["rotor_speed_at_thrust", "rotor_thrust", "rotor_torque", "motor_speed_at_throttle",
            "motor_point", "motor_point_at_speed", "supply_point", "rotors_point", "hover_point",
-           "uniform_throttle_point", "throttle_point", "speed_fixed_point",
+           "uniform_throttle_point", "throttle_point", "rated_throttle", "speed_fixed_point",
            "FIXED_POINT_RTOL", "FIXED_POINT_MAX_ITER"]
 
 #: relative step at which :func:`speed_fixed_point` stops (``|w_new - w| <= rtol max(w, 1 rad/s)``)
@@ -410,6 +410,37 @@ def throttle_point(sigma, c_t, c_m, k_e, i0, r_m, r_e, u_b, r_b, i_other=0.0, on
     return {"omega": w, "thrust": rotor_thrust(w, c_t), "torque": torque, "i_m": i_m,
             "u_m": np.where(mask, motor_voltage(w, i_m, k_e, r_m), 0.0), "i_esc": i_esc,
             "i_b": np.sum(i_esc, axis=-1) + i_other, "u_e": u_e}
+
+
+def rated_throttle(currents, motor_limit_a, battery_limit_a, iterations=40):
+    """The highest common throttle at which no current exceeds its rating (batched).
+
+    ``currents(sigma) -> (i_m, i_b)`` gives the motor and pack currents at throttle ``sigma`` (any of the
+    operating-point functions above); both rise with the throttle, so the answer is found by bisection
+    on [0, 1] (``iterations`` halvings: 40 give 1e-12).  ``motor_limit_a`` is the smaller of the motor's
+    and the ESC's rating.  Returns ``(sigma, limited)``: 1 where full throttle is within every rating.
+
+    Examples
+    --------
+    >>> f = lambda s: (10.0 * np.asarray(s), 40.0 * np.asarray(s))
+    >>> s, lim = rated_throttle(f, 8.0, np.inf)
+    >>> round(float(s), 9), bool(lim)
+    (0.8, True)
+    """
+    def over(sig):
+        i_m, i_b = currents(sig)
+        return (np.asarray(i_m) > motor_limit_a) | (np.asarray(i_b) > battery_limit_a)
+
+    limited = over(1.0)
+    if not np.any(limited):
+        return np.ones(np.shape(limited)), limited
+    lo, hi = np.zeros(np.shape(limited)), np.ones(np.shape(limited))
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        o = np.broadcast_to(over(mid), mid.shape)
+        hi = np.where(o, mid, hi)
+        lo = np.where(o, lo, mid)
+    return np.where(limited, lo, 1.0), limited
 
 
 # ----------------------------------------------------------------------------- speed-dependent propellers
