@@ -699,8 +699,9 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
     energy = np.zeros(N)
     # the throttle points only where the design passed the cheaper checks (the others are rejected
     # whatever their full-throttle figures; theirs are NaN)
-    pre = mass_ok & size_ok & overlap_ok & trim_ok & (np.nan_to_num(np.where(trim_ok, np.max(sigma, axis=1), np.inf),
-                                                                   nan=np.inf) <= study.max_hover_throttle)
+    hover_throttle = np.where(trim_ok, np.max(sigma, axis=1), np.nan)
+    throttle_ok = trim_ok & (np.nan_to_num(hover_throttle, nan=np.inf) <= study.max_hover_throttle)
+    pre = mass_ok & size_ok & overlap_ok & throttle_ok
     for p in range(nd):
         ex = exists[:, p]
         if not np.any(ex):
@@ -733,7 +734,6 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
         energy += np.where(ex, q_use[:, p] * ub_p, 0.0)
     payload = np.where(pre, (lim_thrust - weight) / G0, np.nan)
     t2w = np.where(pre, np.sum(full_thrust, axis=1) / weight, np.nan)
-    hover_throttle = np.where(trim_ok, np.max(sigma, axis=1), np.nan)
     current = np.where(trim_ok, np.max(i_m, axis=1), np.nan)
     tip = np.max(full_omega * radius, axis=1) / SPEED_OF_SOUND_M_PER_S
     motor_lim = g.motor_max_current_a[idx]
@@ -745,12 +745,11 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
             return np.ones(N, dtype=bool)
         return hover_ok if mode == "hover" else full_ok
 
-    want_acai = study.survive_rotor_failure or any(
-        o in ("acai", "acai_worst_failure") for o in (study.primary,) + tuple(study.pareto)) if acai is None \
-        else acai
+    if acai is None:
+        acai = study.survive_rotor_failure or bool({"acai", "acai_worst_failure"} & {study.primary, *study.pareto})
     acai_v = worst = None
     fail_ok = np.ones(N, dtype=bool)
-    if want_acai:
+    if acai:
         from ..controllability.acai import acai_batch, acai_failures
         G = np.zeros((N, 4))
         G[:, 0] = weight
@@ -765,7 +764,7 @@ def screen(study: Study, groups: GroupTable, combos: np.ndarray, mass_kg=None,
             ("size", size_ok),
             ("overlap", overlap_ok),
             ("trim", trim_ok),
-            ("hover_throttle", trim_ok & (np.nan_to_num(hover_throttle, nan=np.inf) <= study.max_hover_throttle)),
+            ("hover_throttle", throttle_ok),
             ("hover_chain", chain_ok),
             ("thrust_to_weight", np.ones(N, dtype=bool) if study.min_thrust_to_weight is None else
              np.nan_to_num(t2w, nan=-1.0) >= study.min_thrust_to_weight),
@@ -895,7 +894,7 @@ def design_model(study: Study, groups: GroupTable, ids: Sequence[int], mass_kg: 
         if arm_length_m is not None or inertia_kg_m2 is not None:
             raise InputError("arm length and inertia follow the parts of a part-catalogue study",
                              field="design")
-        if not bool(sc.reason[0] != "trim") or not np.all(np.isfinite(sc.sigma_ss[0])):
+        if sc.reason[0] == "trim" or not np.all(np.isfinite(sc.sigma_ss[0])):
             raise InputError("cannot hover: no hover trim", field="design", value=list(map(int, ids)))
         sigma = sc.sigma_ss[0]
         if np.any(sigma > 1.0):

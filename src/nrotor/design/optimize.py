@@ -723,19 +723,18 @@ def _rank_by_metric(study, scen, st, context, backend, workers, progress, chunk_
             order = s.extra["_order"]
             passed = sum(1 for p in s.results if p not in s.rejected_doc)
             want = k - passed
-            while want > 0 and s.extra["_next"] < len(order):
-                batch = []
-                while len(batch) < max(want, 1) * 2 and s.extra["_next"] < len(order):
-                    p = int(order[s.extra["_next"]])
-                    s.extra["_next"] += 1
-                    if s.kind in lims and s.ub[p] < lims[s.kind]:
-                        s.rejected_doc.add(p)
-                        continue
-                    batch.append(p)
-                for p in batch:
-                    tasks.append((_task_key(s, p, "doc"), _payload(s, p, certify=False)))
-                    meta.append((s, p, "doc"))
-                break
+            # the next 2 x (designs still wanted), best first; a bound below the minimum rejects at once
+            batch = []
+            while want > 0 and len(batch) < 2 * want and s.extra["_next"] < len(order):
+                p = int(order[s.extra["_next"]])
+                s.extra["_next"] += 1
+                if s.kind in lims and s.ub[p] < lims[s.kind]:
+                    s.rejected_doc.add(p)
+                    continue
+                batch.append(p)
+            for p in batch:
+                tasks.append((_task_key(s, p, "doc"), _payload(s, p, certify=False)))
+                meta.append((s, p, "doc"))
         if not tasks:
             break
         out = _run(tasks, st, context, backend, workers, progress, chunk_size, stats, "DOC")
